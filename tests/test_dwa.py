@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from groundnav.control import CONTROLLERS, DWAConfig, DWAPlanner
+from groundnav.control import DWAConfig, DWAPlanner
 from groundnav.control.window import axis_samples, dynamic_window, sample_window
 from groundnav.errors import ConfigError
 from groundnav.geometry import Pose, Twist
@@ -154,10 +154,10 @@ def test_stuck_fix_turns_in_place_only_for_pythonrobotics():
         assert "stuck" in ev.reason and cmd.omega == pytest.approx(-math.radians(4))
 
 
-def test_grid_obstacles_and_registry():
+def test_grid_obstacles():
     grid = OccupancyGrid.from_points(OBS[:, 0], OBS[:, 1], 0.25, (-3, 17, -3, 17))
     cfg = DWAConfig(robot_radius=0.5, **FAST)
-    cmd, ev = CONTROLLERS["dwa"](cfg).command(START, Twist(), GOAL, grid)
+    cmd, ev = DWAPlanner(cfg).command(START, Twist(), GOAL, grid)
     assert ev.admissible.any() and not ev.stopped
     assert set(ev.scores) == {"to_goal", "speed", "obstacle"}
 

@@ -27,7 +27,7 @@ from groundnav.errors import (
 )
 from groundnav.grid import OccupancyGrid
 from groundnav.maps.movingai import MovingAIProblem, load_map, load_scenarios
-from groundnav.planning import PLANNERS, make_planner, plan, plan_cells
+from groundnav.planning import GRID_PLANNERS, grid_planner, plan, plan_cells
 from groundnav.planning._search import as_blocked, search
 from strategies import grids_with_endpoints
 
@@ -112,7 +112,7 @@ def check_path(
 @given(
     case=grids_with_endpoints(),
     model=st.sampled_from(MODELS),
-    planner=st.sampled_from(sorted(PLANNERS)),
+    planner=st.sampled_from(sorted(GRID_PLANNERS)),
 )
 def test_cost_matches_csgraph_on_random_grids(case, model, planner) -> None:
     occ, start, goal = case
@@ -229,7 +229,7 @@ GAP = """
         ("..", (0, 1), (0, 1), {}, 0.0),
     ],
 )
-@pytest.mark.parametrize("planner", sorted(PLANNERS))
+@pytest.mark.parametrize("planner", sorted(GRID_PLANNERS))
 def test_tiny_maps_exact_cost(text, start, goal, kwargs, expected, planner) -> None:
     grid = OccupancyGrid.from_ascii(text)
     path = plan_cells(grid, start, goal, planner=planner, **kwargs)
@@ -310,7 +310,7 @@ def test_unreachable_goal_raises_on_big_grid() -> None:
     occ = np.zeros((400, 400), dtype=bool)
     occ[:, 200] = True
     grid = OccupancyGrid(occ)
-    for planner in sorted(PLANNERS):
+    for planner in sorted(GRID_PLANNERS):
         with pytest.raises(NoPathFound, match=r"no path from start cell \(0, 0\)"):
             plan_cells(grid, (0, 0), (399, 399), planner=planner)
 
@@ -355,10 +355,10 @@ def test_bad_cells_are_config_errors(open_grid) -> None:
         plan_cells(open_grid, (0, 0), (1, 2, 3))
 
 
-def test_make_planner_registry() -> None:
-    assert make_planner("dijkstra").weight == 0.0
-    assert make_planner("astar", weight=2.0).weight == 2.0
-    for name, cls in PLANNERS.items():
+def test_grid_planner_from_options() -> None:
+    assert grid_planner("dijkstra").weight == 0.0
+    assert grid_planner("astar", weight=2.0).weight == 2.0
+    for name, cls in GRID_PLANNERS.items():
         assert cls().name == name
 
 
@@ -563,7 +563,7 @@ def _wall_grid() -> OccupancyGrid:
     return OccupancyGrid(occ)
 
 
-@pytest.mark.parametrize("planner", sorted(PLANNERS))
+@pytest.mark.parametrize("planner", sorted(GRID_PLANNERS))
 def test_zone_cheapest_exit_is_diagonal_not_steepest(planner) -> None:
     # start next to the wall, goal along it outside the zone (robot_radius 2: rows 1, 2 in the
     # zone). Straight up is as steep as diagonally up, but only the diagonals are on the way:
@@ -581,7 +581,7 @@ def test_zone_cheapest_exit_is_diagonal_not_steepest(planner) -> None:
     assert four.cost == pytest.approx(12.0)
 
 
-@pytest.mark.parametrize("planner", sorted(PLANNERS))
+@pytest.mark.parametrize("planner", sorted(GRID_PLANNERS))
 def test_zone_start_and_goal_along_a_wall(planner) -> None:
     grid = _wall_grid()
     # no sideways step inside the zone: up two rows, along, down two rows
@@ -638,7 +638,7 @@ def test_inflation_zone_start_boxed_in_raises_no_path() -> None:
 CORRIDOR = "#######\n.......\n#######\n.......\n.......\n......."
 
 
-@pytest.mark.parametrize("planner", sorted(PLANNERS))
+@pytest.mark.parametrize("planner", sorted(GRID_PLANNERS))
 def test_inflation_zone_narrow_corridor_cannot_be_left_or_entered(planner) -> None:
     # row 4 is a corridor one cell wide: every cell has clearance 1 = robot_radius
     grid = OccupancyGrid.from_ascii(CORRIDOR)

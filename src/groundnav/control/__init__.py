@@ -1,31 +1,23 @@
-"""Local planners (collision avoidance): the LocalPlanner protocol and the CONTROLLERS registry."""
+"""Local planners (collision avoidance): the ``LocalPlanner`` contract and its registry.
+
+A local planner (controller) turns the robot's state, a goal, the obstacles it knows and,
+optionally, the global path into one velocity command per control step. Scenarios name theirs
+with ``local_planner.type``; :func:`make_controller` builds a registered one (``"dwa"``,
+anything added with :func:`register_controller` or an installed ``groundnav.controllers``
+entry point).
+"""
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from collections.abc import Callable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from groundnav.control.dwa import DWAConfig, DWAPlanner, Evaluation
 from groundnav.control.obstacles import GridObstacles, PointObstacles, as_obstacles
 from groundnav.geometry import Pose, Twist
-
-
-@runtime_checkable
-class LocalPlanner(Protocol):
-    """Maps the robot state, a goal and obstacles to a velocity command plus its evaluation."""
-
-    def command(
-        self,
-        pose: Pose,
-        twist: Twist,
-        goal: tuple[float, float] | np.ndarray,
-        obstacles: object,
-        path: np.ndarray | None = None,
-    ) -> tuple[Twist, Evaluation]: ...
-
-
-CONTROLLERS: dict[str, type] = {"dwa": DWAPlanner}
+from groundnav.registry import CONTROLLERS
 
 __all__ = [
     "CONTROLLERS",
@@ -36,4 +28,63 @@ __all__ = [
     "LocalPlanner",
     "PointObstacles",
     "as_obstacles",
+    "make_controller",
+    "register_controller",
 ]
+
+
+@runtime_checkable
+class LocalPlanner(Protocol):
+    """What the navigator drives with.
+
+    ``reset()`` forgets state kept between calls (called once before a run). ``command`` returns
+    the velocity for the next control period: a :class:`~groundnav.geometry.Twist`, or a
+    ``(Twist, evaluation)`` pair whose evaluation (any object; DWA's
+    :class:`~groundnav.control.dwa.Evaluation`) is recorded in the trace. ``goal`` is the
+    current (sub-)goal (x, y) in metres, ``obstacles`` a
+    :class:`~groundnav.control.obstacles.PointObstacles` or
+    :class:`~groundnav.control.obstacles.GridObstacles` of what the robot knows, ``path`` the
+    rest of the global path ((N, 2) metres) or None.
+    """
+
+    def reset(self) -> None: ...
+
+    def command(
+        self,
+        pose: Pose,
+        twist: Twist,
+        goal: tuple[float, float] | np.ndarray,
+        obstacles: Any,
+        path: np.ndarray | None = None,
+    ) -> Twist | tuple[Twist, Any]: ...
+
+
+def register_controller(name: str, factory: Callable[..., LocalPlanner], *,
+                        replace: bool = False) -> None:
+    """Make ``local_planner.type: NAME`` build ``factory(scenario)``.
+
+    Parameters
+    ----------
+    name : str
+        The name scenarios (and ``--set local_planner.type=NAME``) use.
+    factory : callable
+        ``factory(scenario) -> LocalPlanner``; settings of its own can come from
+        ``scenario.local_planner.params``.
+    replace : bool
+        Allow replacing an existing name.
+    """
+    CONTROLLERS.register(name, factory, replace=replace)
+
+
+def make_controller(name: str, scenario: Any) -> LocalPlanner:
+    """The registered controller ``name`` configured from ``scenario`` (ConfigError if unknown).
+
+    Examples
+    --------
+    >>> import groundnav as gn
+    >>> from groundnav.control import make_controller
+    >>> dwa = make_controller("dwa", gn.get_scenario("dwa-field"))
+    >>> type(dwa).__name__, dwa.config.objective
+    ('DWAPlanner', 'pythonrobotics')
+    """
+    return CONTROLLERS.make(name, scenario)

@@ -85,6 +85,7 @@ from groundnav.control.window import dynamic_window, n_steps, rollout, sample_wi
 from groundnav.errors import ConfigError
 from groundnav.geometry import Pose, Twist, require_finite, require_positive
 from groundnav.robot import KinematicLimits, RobotModel
+from groundnav.scenarios.scenario import Scenario
 
 OBJECTIVES = ("pythonrobotics", "fox1997", "ros")
 MAX_SAMPLES = 1_000_000
@@ -481,3 +482,43 @@ class DWAPlanner:
         if admissible[turn]:
             return int(turn), "stuck (v ~ 0): turning in place clockwise"
         return chosen, reason
+
+
+def dwa_config(scenario: Scenario) -> DWAConfig:
+    """The DWA configuration a scenario describes (limits from ``robot``, the rest from
+    ``local_planner``; ``local_planner.params`` passes further DWAConfig fields)."""
+    r, lp = scenario.robot, scenario.local_planner
+    kwargs = dict(
+        max_speed=r.max_speed,
+        min_speed=r.min_speed,
+        max_yaw_rate=math.radians(r.max_yaw_rate_deg),
+        max_accel=r.max_accel,
+        max_delta_yaw_rate=math.radians(r.max_delta_yaw_rate_deg),
+        v_resolution=lp.v_resolution,
+        yaw_rate_resolution=math.radians(lp.yaw_rate_resolution_deg),
+        dt=lp.dt,
+        predict_time=lp.predict_time,
+        to_goal_cost_gain=lp.to_goal_cost_gain,
+        speed_cost_gain=lp.speed_cost_gain,
+        obstacle_cost_gain=lp.obstacle_cost_gain,
+        robot_type=r.shape,
+        robot_radius=r.radius,
+        robot_length=r.length,
+        robot_width=r.width,
+        objective=lp.objective,
+        # a trajectory through the (sub-)goal counts as aiming at it (see critics._heading_cost)
+        goal_radius=min(scenario.navigation.subgoal_tolerance, scenario.navigation.goal_tolerance),
+    )
+    unknown = sorted(set(lp.params) - set(DWAConfig.__dataclass_fields__))
+    if unknown:
+        raise ConfigError(
+            f"local_planner.params has unknown key(s) {unknown}; valid keys are the DWAConfig "
+            f"fields: {sorted(DWAConfig.__dataclass_fields__)}"
+        )
+    kwargs.update(lp.params)
+    return DWAConfig(**kwargs)
+
+
+def from_scenario(scenario: Scenario) -> DWAPlanner:
+    """The DWA local planner a scenario describes (the ``"dwa"`` controller factory)."""
+    return DWAPlanner(dwa_config(scenario))

@@ -28,9 +28,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from groundnav.control.dwa import DWAConfig, DWAPlanner, arrive_speed
+from groundnav.control.dwa import DWAConfig, DWAPlanner, arrive_speed, dwa_config
 from groundnav.control.obstacles import GridObstacles, PointObstacles
-from groundnav.errors import ConfigError, GoalOccupied, NoPathFound, PlanningError, StartOccupied
+from groundnav.errors import GoalOccupied, NoPathFound, PlanningError, StartOccupied
 from groundnav.geometry import Pose, Twist, point_to_polyline_distance
 from groundnav.grid import OccupancyGrid
 from groundnav.navigation.recovery import OscillationDetector, ProgressChecker, RecoveryLadder
@@ -46,41 +46,6 @@ from groundnav.sim.world import World
 #: Seconds a "rotate" recovery turns in place, and a "back_up" recovery reverses.
 ROTATE_TIME = 3.0
 BACK_UP_TIME = 1.5
-
-
-def dwa_config(scenario: Scenario) -> DWAConfig:
-    """The DWA configuration a scenario describes (limits from ``robot``, the rest from
-    ``local_planner``; ``local_planner.params`` passes further DWAConfig fields)."""
-    r, lp = scenario.robot, scenario.local_planner
-    kwargs = dict(
-        max_speed=r.max_speed,
-        min_speed=r.min_speed,
-        max_yaw_rate=math.radians(r.max_yaw_rate_deg),
-        max_accel=r.max_accel,
-        max_delta_yaw_rate=math.radians(r.max_delta_yaw_rate_deg),
-        v_resolution=lp.v_resolution,
-        yaw_rate_resolution=math.radians(lp.yaw_rate_resolution_deg),
-        dt=lp.dt,
-        predict_time=lp.predict_time,
-        to_goal_cost_gain=lp.to_goal_cost_gain,
-        speed_cost_gain=lp.speed_cost_gain,
-        obstacle_cost_gain=lp.obstacle_cost_gain,
-        robot_type=r.shape,
-        robot_radius=r.radius,
-        robot_length=r.length,
-        robot_width=r.width,
-        objective=lp.objective,
-        # a trajectory through the (sub-)goal counts as aiming at it (see critics._heading_cost)
-        goal_radius=min(scenario.navigation.subgoal_tolerance, scenario.navigation.goal_tolerance),
-    )
-    unknown = sorted(set(lp.params) - set(DWAConfig.__dataclass_fields__))
-    if unknown:
-        raise ConfigError(
-            f"local_planner.params has unknown key(s) {unknown}; valid keys are the DWAConfig "
-            f"fields: {sorted(DWAConfig.__dataclass_fields__)}"
-        )
-    kwargs.update(lp.params)
-    return DWAConfig(**kwargs)
 
 
 def _bounds(scenario: Scenario, pts: np.ndarray, margin: float) -> tuple[float, ...]:

@@ -17,10 +17,25 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from groundnav.errors import ConfigError
+from groundnav.registry import CONTROLLERS, OBJECTIVES, PLANNERS, Registry
+from groundnav.robot import SHAPES, KinematicLimits, RobotModel
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
 
 XY = tuple[float, float]
+
+
+def _one_of(value: str, names: list[str] | tuple[str, ...]) -> str:
+    """``value`` if it is one of ``names`` (the registries are the one source of truth)."""
+    if value not in names:
+        raise ValueError(f"must be one of {sorted(names)}, got {value!r}")
+    return value
+
+
+def _registered(value: str, registry: Registry, *extra: str) -> str:
+    if value in extra or value in registry:
+        return value
+    return _one_of(value, [*registry.names(), *extra])
 
 
 class MapSpec(BaseModel):
@@ -54,7 +69,7 @@ class RobotSpec(BaseModel):
 
     model_config = _STRICT
 
-    shape: Literal["circle", "rectangle"] = "circle"
+    shape: str = "circle"
     radius: float = Field(0.5, gt=0)
     length: float = Field(1.2, gt=0)
     width: float = Field(0.5, gt=0)
@@ -63,6 +78,11 @@ class RobotSpec(BaseModel):
     max_yaw_rate_deg: float = Field(40.0, gt=0)
     max_accel: float = Field(0.2, gt=0)
     max_delta_yaw_rate_deg: float = Field(40.0, gt=0)
+
+    @field_validator("shape")
+    @classmethod
+    def _shape(cls, v: str) -> str:
+        return _one_of(v, SHAPES)
 
     @model_validator(mode="after")
     def _speeds(self) -> RobotSpec:
@@ -87,6 +107,13 @@ class RobotSpec(BaseModel):
             return self.radius
         return 0.5 * min(self.length, self.width)
 
+    def model(self) -> RobotModel:
+        """The :class:`~groundnav.robot.RobotModel` this spec describes (limits in rad/s)."""
+        limits = KinematicLimits(self.max_speed, self.min_speed,
+                                 math.radians(self.max_yaw_rate_deg), self.max_accel,
+                                 math.radians(self.max_delta_yaw_rate_deg))
+        return RobotModel(limits, self.shape, self.radius, self.length, self.width)
+
 
 class GlobalPlannerSpec(BaseModel):
     """Grid planner settings (``type: none`` drives DWA straight to the goal).
@@ -98,11 +125,16 @@ class GlobalPlannerSpec(BaseModel):
 
     model_config = _STRICT
 
-    type: Literal["dijkstra", "astar", "none"] = "astar"
+    type: str = "astar"
     weight: float = Field(1.0, ge=0)
     connectivity: Literal[4, 8] = 8
     corner_cutting: bool = False
     inflation_margin: float = Field(0.0, ge=0)
+
+    @field_validator("type")
+    @classmethod
+    def _type(cls, v: str) -> str:
+        return _registered(v, PLANNERS, "none")
 
 
 class LocalPlannerSpec(BaseModel):
@@ -110,8 +142,8 @@ class LocalPlannerSpec(BaseModel):
 
     model_config = _STRICT
 
-    type: Literal["dwa"] = "dwa"
-    objective: Literal["pythonrobotics", "fox1997", "ros"] = "pythonrobotics"
+    type: str = "dwa"
+    objective: str = "pythonrobotics"
     v_resolution: float = Field(0.01, gt=0)
     yaw_rate_resolution_deg: float = Field(0.1, gt=0)
     dt: float = Field(0.1, gt=0)
@@ -120,6 +152,16 @@ class LocalPlannerSpec(BaseModel):
     speed_cost_gain: float = Field(1.0, ge=0)
     obstacle_cost_gain: float = Field(1.0, ge=0)
     params: dict[str, float | int | str | bool] = Field(default_factory=dict)
+
+    @field_validator("type")
+    @classmethod
+    def _type(cls, v: str) -> str:
+        return _registered(v, CONTROLLERS)
+
+    @field_validator("objective")
+    @classmethod
+    def _objective(cls, v: str) -> str:
+        return _registered(v, OBJECTIVES)
 
     @model_validator(mode="after")
     def _horizon(self) -> LocalPlannerSpec:

@@ -1,0 +1,75 @@
+"""Scenario -> global planner: the factories behind the ``PLANNERS`` registry.
+
+A factory takes a validated :class:`~groundnav.scenarios.scenario.Scenario` and returns an
+object with ``plan(grid, start, goal) -> Path``. The built-in ones configure the grid planners
+from ``global_planner`` and inflate by the robot's inscribed radius plus the obstacles' radius
+(the ROS costmap convention for "lethal"; controllers check the exact footprint). A positive
+``global_planner.inflation_margin`` wraps the planner in :class:`PreferClearance`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+from groundnav.errors import GoalOccupied, NoPathFound, StartOccupied
+from groundnav.grid import OccupancyGrid
+from groundnav.planning.path import Path
+from groundnav.planning.planners import AStar, Dijkstra
+from groundnav.scenarios.scenario import Scenario
+
+
+def planning_radius(scenario: Scenario) -> float:
+    """Radius (m) the global map is inflated by: inscribed footprint radius + obstacle radius."""
+    return scenario.robot.inscribed_radius + float(scenario.map.obstacle_radius)
+
+
+@dataclass(frozen=True)
+class PreferClearance:
+    """Plan with ``margin`` m of extra inflation, falling back to ``planner`` alone when the
+    margin closes every route (or swallows the start or goal): a gap narrower than the margin
+    stays usable, wide ones are passed with room to spare.
+
+    Parameters
+    ----------
+    planner : AStar or Dijkstra
+        The grid planner at the robot's own radius.
+    margin : float
+        Extra inflation (m) preferred beyond ``planner.robot_radius``; > 0.
+    """
+
+    planner: AStar | Dijkstra
+    margin: float
+
+    @property
+    def name(self) -> str:
+        return self.planner.name
+
+    def plan(self, grid: OccupancyGrid, start: Any, goal: Any) -> Path:
+        """The margin path if one exists, else the plain one (see the class docstring)."""
+        wide = replace(self.planner, robot_radius=self.planner.robot_radius + self.margin)
+        try:
+            return wide.plan(grid, start, goal)
+        except (NoPathFound, StartOccupied, GoalOccupied):
+            return self.planner.plan(grid, start, goal)
+
+
+def _wrap(planner: AStar | Dijkstra, scenario: Scenario) -> AStar | Dijkstra | PreferClearance:
+    margin = scenario.global_planner.inflation_margin
+    return PreferClearance(planner, margin) if margin > 0 else planner
+
+
+def astar(scenario: Scenario) -> AStar | PreferClearance:
+    """(Weighted) A* with ``global_planner.weight``, ``connectivity`` and ``corner_cutting``."""
+    gp = scenario.global_planner
+    base = AStar(weight=gp.weight, robot_radius=planning_radius(scenario),
+                 connectivity=gp.connectivity, corner_cutting=gp.corner_cutting)
+    return _wrap(base, scenario)
+
+
+def dijkstra(scenario: Scenario) -> Dijkstra | PreferClearance:
+    """Dijkstra with ``global_planner.connectivity`` and ``corner_cutting``."""
+    gp = scenario.global_planner
+    base = Dijkstra(robot_radius=planning_radius(scenario), connectivity=gp.connectivity,
+                    corner_cutting=gp.corner_cutting)
+    return _wrap(base, scenario)
