@@ -4,7 +4,7 @@ Run: python examples/plan_two_walls.py   (writes two-walls.png)
 """
 
 import groundnav as gn
-from groundnav.navigation.navigator import known_map
+from groundnav.navigation.build import known_map
 from groundnav.viz.plot import plot_compare, save_figure
 
 scenario = gn.get_scenario("two-walls")

@@ -46,7 +46,7 @@ def test_oscillation_detector_quiet_when_moving() -> None:
 
 def test_ladder_escalates_then_exhausts() -> None:
     lad = RecoveryLadder()
-    assert [lad.next() for _ in LADDER] == list(LADDER)
+    assert [lad.next().name for _ in LADDER] == list(LADDER)
     assert lad.next() is None
     lad.reset()
-    assert lad.next() == LADDER[0]
+    assert lad.next().name == LADDER[0]

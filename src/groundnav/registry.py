@@ -6,12 +6,12 @@ looked up, so this core module imports no algorithm and ``import groundnav`` sta
 
 Users add parts in two ways:
 
-- in code: ``groundnav.control.register_controller("mine", factory)`` (or the planner and
-  objective equivalents), where ``factory(scenario)`` returns the part;
+- in code: ``groundnav.control.register_controller("mine", factory)`` (or the planner,
+  objective and recovery equivalents), where ``factory(scenario)`` returns the part;
 - from an installed package: an entry point in the group ``groundnav.controllers`` (or
-  ``groundnav.planners``) whose name is the part's name and whose object is the factory. Entry
-  points are read (importlib.metadata) only when a name is not found among the registered ones,
-  and loaded only when that name is used.
+  ``groundnav.planners``, ``groundnav.recoveries``) whose name is the part's name and whose
+  object is the factory. Entry points are read (importlib.metadata) only when a name is not
+  found among the registered ones, and loaded only when that name is used.
 
 Examples
 --------
@@ -29,6 +29,7 @@ groundnav.errors.ConfigError: widget must be one of ['double'], got 'triple'
 
 from __future__ import annotations
 
+import functools
 import importlib
 from collections.abc import Callable
 from importlib import metadata
@@ -120,7 +121,7 @@ class Registry:
             raise ConfigError(f"{self.kind} must be one of {self.names()}, got {name!r}")
         if isinstance(entry, str):
             module, _, attr = entry.partition(":")
-            entry = getattr(importlib.import_module(module), attr)
+            entry = functools.reduce(getattr, attr.split("."), importlib.import_module(module))
             self._entries[name] = entry
         return entry
 
@@ -156,3 +157,20 @@ OBJECTIVES = Registry(
         "ros": "groundnav.control.presets:ros",
     },
 )
+
+#: Recovery behaviours: ``factory(scenario) -> behaviour`` (see groundnav.navigation.recovery).
+RECOVERIES = Registry(
+    "navigation.recovery_behaviours",
+    "groundnav.recoveries",
+    {
+        "back_up": "groundnav.navigation.recovery:BackUp.from_scenario",
+        "clear": "groundnav.navigation.recovery:ClearSensed.from_scenario",
+        "replan": "groundnav.navigation.recovery:Replan.from_scenario",
+        "rotate": "groundnav.navigation.recovery:Rotate.from_scenario",
+        "skip_subgoal": "groundnav.navigation.recovery:SkipSubgoal.from_scenario",
+        "wait": "groundnav.navigation.recovery:Wait.from_scenario",
+    },
+)
+
+#: The recovery ladder a scenario gets by default (move_base / Nav2 style escalation).
+DEFAULT_RECOVERIES = ("replan", "rotate", "back_up", "skip_subgoal")

@@ -96,7 +96,7 @@ def _problem(req: PlanRequest) -> _Problem:
         return _Problem(grid, req.start, req.goal, radius, req.planner or "astar",
                         1.0 if req.weight is None else req.weight)
 
-    from groundnav.navigation.navigator import known_map
+    from groundnav.navigation.build import known_map
     from groundnav.scenarios import get_scenario
 
     sc = get_scenario(req.scenario or "two-walls")

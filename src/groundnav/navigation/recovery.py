@@ -1,17 +1,30 @@
-"""Getting unstuck: a progress checker, an oscillation detector and a recovery ladder.
+"""Getting unstuck: a progress checker, an oscillation detector, recovery behaviours and the
+ladder that runs them.
 
-Modelled on ROS navigation's behaviour (move_base / nav2): when the robot makes no progress for
-a while, escalate through recovery behaviours, then abort with the reason.
+Modelled on ROS navigation (move_base's recovery behaviours, Nav2's behavior server): when the
+robot makes no progress for a while, escalate through the behaviours, then abort with the
+reason. A behaviour is an object with a ``name`` and ``start(context)``; it either acts at once
+through the :class:`RecoveryContext` (replan, skip a sub-goal, clear sensed obstacles) or
+returns an :class:`Override`, a twist the navigator drives instead of the local planner until a
+deadline, each step checked against the obstacles the robot knows (:func:`override_command`).
+Behaviours are registered by name (``groundnav.registry.RECOVERIES``; a scenario picks its
+ladder with ``navigation.recovery_behaviours``), so users can add their own.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any, Protocol
 
 import numpy as np
 
-LADDER = ("replan", "rotate", "back_up", "skip_subgoal")
+from groundnav.geometry import Pose, Twist
+from groundnav.registry import DEFAULT_RECOVERIES, RECOVERIES
+from groundnav.robot import RobotModel
+
+LADDER = DEFAULT_RECOVERIES
 
 
 @dataclass
@@ -72,14 +85,196 @@ class OscillationDetector:
         return sign_flips >= self.flips
 
 
+class RecoveryContext(Protocol):
+    """What a behaviour may read and do: the navigator's run implements it."""
+
+    t: float
+    pose: Pose
+    robot: RobotModel
+
+    def subgoal(self) -> np.ndarray:
+        """The current sub-goal (x, y) in metres."""
+        ...
+
+    def replan(self, why: str) -> bool:
+        """Plan a new global path from the robot's position; whether one was adopted."""
+        ...
+
+    def skip_subgoal(self) -> bool:
+        """Advance past the current sub-goal; whether there was one to skip."""
+        ...
+
+    def clear_sensed(self) -> int:
+        """Forget sensed obstacles the sensor does not see now; how many were forgotten."""
+        ...
+
+
+@dataclass
+class Override:
+    """A behaviour driving the robot directly: ``twist`` until sim time ``until`` (s).
+
+    ``reversible`` behaviours (turning in place) may drive the opposite twist when theirs would
+    hit something.
+    """
+
+    kind: str
+    twist: Twist
+    until: float
+    reversible: bool = False
+
+
+def override_command(
+    override: Override,
+    twist: Twist,
+    limited: Callable[[Twist, Twist], Twist],
+    safe: Callable[[Twist], bool],
+) -> tuple[Twist, Override | None]:
+    """The command of an active override for one step, and the override to keep (None: it
+    stopped because neither its twist nor, if reversible, the opposite one is safe).
+
+    ``limited(current, target)`` applies the acceleration limits; ``safe(cmd)`` says whether
+    driving ``cmd`` and then braking keeps clear of what the robot knows.
+    """
+    cmd = limited(twist, override.twist)
+    if safe(cmd):
+        return cmd, override
+    if override.reversible:
+        flipped = Twist(-override.twist.v, -override.twist.omega)
+        alt = limited(twist, flipped)
+        if safe(alt):
+            return alt, replace(override, twist=flipped)
+    return limited(twist, Twist(0.0, 0.0)), None
+
+
+@dataclass(frozen=True)
+class Replan:
+    """Plan the global path again from where the robot is (move_base's first resort)."""
+
+    name: str = "replan"
+
+    @classmethod
+    def from_scenario(cls, scenario: Any) -> Replan:
+        return cls()
+
+    def start(self, ctx: RecoveryContext) -> Override | None:
+        ctx.replan("recovery")
+        return None
+
+
+@dataclass(frozen=True)
+class Rotate:
+    """Turn in place at the maximum yaw rate for ``duration`` s, towards the sub-goal's side
+    (Nav2's Spin); the other way round when that side is blocked."""
+
+    duration: float = 3.0
+    name: str = "rotate"
+
+    @classmethod
+    def from_scenario(cls, scenario: Any) -> Rotate:
+        return cls()
+
+    def start(self, ctx: RecoveryContext) -> Override | None:
+        sub = ctx.subgoal()
+        bearing = math.atan2(sub[1] - ctx.pose.y, sub[0] - ctx.pose.x) - ctx.pose.yaw
+        sign = 1.0 if math.sin(bearing) >= 0 else -1.0
+        return Override(self.name, Twist(0.0, sign * ctx.robot.limits.max_yaw_rate),
+                        ctx.t + self.duration, reversible=True)
+
+
+@dataclass(frozen=True)
+class BackUp:
+    """Reverse straight at ``speed`` m/s (capped by min_speed) for ``duration`` s (Nav2's
+    BackUp); skipped by robots that cannot reverse."""
+
+    duration: float = 1.5
+    speed: float = 0.3
+    name: str = "back_up"
+
+    @classmethod
+    def from_scenario(cls, scenario: Any) -> BackUp:
+        return cls()
+
+    def start(self, ctx: RecoveryContext) -> Override | None:
+        min_speed = ctx.robot.limits.min_speed
+        if min_speed >= 0:
+            return None
+        return Override(self.name, Twist(max(min_speed, -self.speed), 0.0),
+                        ctx.t + self.duration)
+
+
+@dataclass(frozen=True)
+class Wait:
+    """Stand still for ``duration`` s (Nav2's Wait): lets the world change, e.g. a crossing
+    obstacle pass."""
+
+    duration: float = 2.0
+    name: str = "wait"
+
+    @classmethod
+    def from_scenario(cls, scenario: Any) -> Wait:
+        return cls()
+
+    def start(self, ctx: RecoveryContext) -> Override | None:
+        return Override(self.name, Twist(0.0, 0.0), ctx.t + self.duration)
+
+
+@dataclass(frozen=True)
+class SkipSubgoal:
+    """Give up the current sub-goal and aim at the next one."""
+
+    name: str = "skip_subgoal"
+
+    @classmethod
+    def from_scenario(cls, scenario: Any) -> SkipSubgoal:
+        return cls()
+
+    def start(self, ctx: RecoveryContext) -> Override | None:
+        ctx.skip_subgoal()
+        return None
+
+
+@dataclass(frozen=True)
+class ClearSensed:
+    """Forget the sensed obstacles the sensor does not see right now (Nav2's ClearCostmap
+    around the robot): stale marks stop blocking the planners; what is really there is sensed
+    again."""
+
+    name: str = "clear"
+
+    @classmethod
+    def from_scenario(cls, scenario: Any) -> ClearSensed:
+        return cls()
+
+    def start(self, ctx: RecoveryContext) -> Override | None:
+        ctx.clear_sensed()
+        return None
+
+
+def default_behaviours(names: Sequence[str] = DEFAULT_RECOVERIES,
+                       scenario: Any = None) -> tuple[Any, ...]:
+    """Behaviour objects for ``names`` from the registry."""
+    return tuple(RECOVERIES.make(n, scenario) for n in names)
+
+
 @dataclass
 class RecoveryLadder:
-    """Escalating recovery behaviours; ``next()`` returns the next one or None when exhausted."""
+    """Escalating recovery behaviours; ``next()`` returns the next one or None when exhausted.
 
-    behaviours: tuple[str, ...] = LADDER
+    Examples
+    --------
+    >>> ladder = RecoveryLadder()
+    >>> [ladder.next().name for _ in range(4)], ladder.next()
+    (['replan', 'rotate', 'back_up', 'skip_subgoal'], None)
+    """
+
+    behaviours: tuple[Any, ...] = field(default_factory=default_behaviours)
     level: int = 0
 
-    def next(self) -> str | None:
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(b.name for b in self.behaviours)
+
+    def next(self) -> Any | None:
         if self.level >= len(self.behaviours):
             return None
         b = self.behaviours[self.level]

@@ -17,7 +17,14 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from groundnav.errors import ConfigError
-from groundnav.registry import CONTROLLERS, OBJECTIVES, PLANNERS, Registry
+from groundnav.registry import (
+    CONTROLLERS,
+    DEFAULT_RECOVERIES,
+    OBJECTIVES,
+    PLANNERS,
+    RECOVERIES,
+    Registry,
+)
 from groundnav.robot import SHAPES, KinematicLimits, RobotModel
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
@@ -188,6 +195,14 @@ class NavigationSpec(BaseModel):
     stuck_distance: float = Field(0.5, gt=0)
     stuck_time: float = Field(10.0, gt=0)
     recovery: bool = True
+    recovery_behaviours: tuple[str, ...] = DEFAULT_RECOVERIES
+
+    @field_validator("recovery_behaviours")
+    @classmethod
+    def _behaviours(cls, v: tuple[str, ...]) -> tuple[str, ...]:
+        for name in v:
+            _registered(name, RECOVERIES)
+        return v
 
 
 class SensorSpec(BaseModel):

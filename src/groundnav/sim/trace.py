@@ -10,6 +10,8 @@ from pathlib import Path as FsPath
 
 import numpy as np
 
+from groundnav.geometry import point_to_polyline_distance
+
 
 class Outcome(str, enum.Enum):
     """How a run ended; every run ends in exactly one of these."""
@@ -181,3 +183,120 @@ class Trace:
                 events=[Event(**e) for e in h["events"]],
                 metrics=metrics,
             )
+
+
+class TraceRecorder:
+    """Collects a run step by step and ends it with exactly one :class:`Outcome`.
+
+    The navigator calls :meth:`step` once per control step and :meth:`finish` once; a second
+    ``finish`` raises, so no run can end twice or be reported half-written.
+
+    Parameters
+    ----------
+    trace : Trace
+        The trace to fill (its header fields already set).
+    record_samples : bool
+        Keep every step's sampled trajectories and costs (memory-hungry; for animations).
+    """
+
+    def __init__(self, trace: Trace, record_samples: bool = False) -> None:
+        self.trace = trace
+        self.record_samples = record_samples
+        self.poses: list[np.ndarray] = []
+        self.twists: list[tuple[float, float]] = []
+        self.clearances: list[float] = []
+        self.step_ms: list[float] = []
+        self.subgoals: list[np.ndarray] = []
+        self.replans = 0
+        self.recoveries = 0
+        self.finished = False
+
+    def event(self, time: float, kind: str, message: str) -> None:
+        """Record that something happened at sim time ``time`` (s)."""
+        self.trace.events.append(Event(time, kind, message))
+
+    def global_path(self, step: int, points: np.ndarray) -> None:
+        """Record a global path adopted at ``step`` (the first one is the initial plan)."""
+        self.trace.global_paths.append((step, np.array(points, dtype=float, copy=True)))
+
+    def state(self, pose: np.ndarray, twist: tuple[float, float], clearance: float) -> None:
+        """Record a pose (x, y, yaw), the twist (v, omega) that led to it and its clearance."""
+        self.poses.append(np.asarray(pose, dtype=float))
+        self.twists.append((float(twist[0]), float(twist[1])))
+        self.clearances.append(float(clearance))
+
+    def step(
+        self,
+        pose: np.ndarray,
+        twist: tuple[float, float],
+        clearance: float,
+        step_ms: float,
+        subgoal: np.ndarray,
+        queue: np.ndarray,
+        predicted: np.ndarray,
+        samples: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> None:
+        """Record one control step: the new state, its wall time (ms) and what steered it."""
+        self.state(pose, twist, clearance)
+        self.step_ms.append(float(step_ms))
+        self.subgoals.append(np.asarray(subgoal, dtype=float))
+        self.trace.subgoal_queue.append(np.array(queue, copy=True))
+        self.trace.predicted.append(predicted)
+        if self.record_samples:
+            self.trace.samples.append(samples)
+
+    def finish(
+        self,
+        outcome: Outcome,
+        reason: str,
+        *,
+        sensed_step: np.ndarray,
+        reference_path: np.ndarray | None,
+        subgoals_reached: int = 0,
+        plan_cost: float | None = None,
+        plan_expanded: int | None = None,
+    ) -> Trace:
+        """Fill the trace's arrays and metrics and return it (only once).
+
+        ``reference_path`` (N, 2) is what ``max_path_deviation`` measures against (the initial
+        global path, or the straight start-goal line).
+        """
+        if self.finished:
+            raise RuntimeError(f"run {self.trace.name!r} already finished as "
+                               f"{self.trace.outcome.value}")
+        self.finished = True
+        tr = self.trace
+        poses = np.array(self.poses, dtype=float).reshape(-1, 3)
+        n = len(poses)
+        tr.times = np.arange(n) * tr.dt
+        tr.poses = poses
+        tr.twists = np.array(self.twists, dtype=float).reshape(-1, 2)
+        tr.clearances = np.asarray(self.clearances, dtype=float)
+        tr.step_ms = np.asarray(self.step_ms, dtype=float)
+        tr.subgoals = np.array(self.subgoals, dtype=float).reshape(-1, 2)
+        tr.unknown_sensed_step = sensed_step
+        tr.outcome = outcome
+        tr.reason = reason
+        xy = poses[:, :2]
+        length = float(np.hypot(*np.diff(xy, axis=0).T).sum()) if n > 1 else 0.0
+        dev = 0.0
+        if reference_path is not None and len(reference_path) >= 2 and n:
+            dev = float(point_to_polyline_distance(xy, reference_path).max())
+        tr.metrics = Metrics(
+            outcome=outcome.value,
+            time=round(float((n - 1) * tr.dt), 6),
+            steps=n - 1,
+            path_length=round(length, 6),
+            min_clearance=round(float(tr.clearances.min()), 6) if len(self.clearances) else 0.0,
+            collisions=int(outcome == Outcome.COLLISION),
+            mean_step_ms=round(float(np.mean(self.step_ms)), 4) if self.step_ms else 0.0,
+            replans=self.replans,
+            recoveries=self.recoveries,
+            subgoals_reached=int(subgoals_reached),
+            sensed_unknown=int((sensed_step >= 0).sum()),
+            max_path_deviation=round(dev, 6),
+            plan_cost=None if plan_cost is None else round(float(plan_cost), 6),
+            plan_expanded=None if plan_expanded is None else int(plan_expanded),
+            reason=reason,
+        )
+        return tr

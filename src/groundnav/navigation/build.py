@@ -1,0 +1,161 @@
+"""Scenario -> the parts of a navigation stack, through the registries.
+
+:func:`build` turns a validated :class:`~groundnav.scenarios.scenario.Scenario` into
+:class:`Parts`: the robot model, what the global planner knows (a grid, and the known obstacle
+points), the true world, the range sensor, the global planner (``global_planner.type``, or
+none), the local planner (``local_planner.type``) and the recovery behaviours
+(``navigation.recovery_behaviours``). Parts passed in explicitly replace the scenario's, so any
+object satisfying :class:`~groundnav.planning.GlobalPlanner` or
+:class:`~groundnav.control.LocalPlanner` can drive a scenario.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from groundnav.control import LocalPlanner, make_controller
+from groundnav.grid import OccupancyGrid
+from groundnav.navigation.recovery import default_behaviours
+from groundnav.planning import GlobalPlanner, make_planner
+from groundnav.planning.factories import planning_radius
+from groundnav.robot import RobotModel
+from groundnav.scenarios.scenario import Scenario
+from groundnav.sim.sensor import RangeSensor
+from groundnav.sim.world import World
+
+
+@dataclass(frozen=True)
+class Parts:
+    """Everything one run is made of (see :func:`build`).
+
+    Attributes
+    ----------
+    robot : RobotModel
+        Footprint and kinematic limits (m, m/s, rad/s, m/s^2, rad/s^2).
+    grid : OccupancyGrid
+        The global map the run starts with (sensed obstacles are stamped into a copy).
+    known : ndarray, shape (N, 2)
+        Obstacle points known to the planners (m); empty for file maps.
+    file_grid : OccupancyGrid or None
+        The map loaded from ``map.file`` (also part of the true world), if any.
+    unknown : ndarray, shape (M, 2)
+        Obstacle points only the true world holds; the sensor reveals them.
+    obstacle_radius : float
+        Radius (m) of every point obstacle.
+    world : World
+        The true world, the simulator's independent collision check.
+    sensor : RangeSensor
+        What reveals unknown obstacles.
+    global_planner : GlobalPlanner or None
+        None: the local planner drives straight for the goal.
+    local_planner : LocalPlanner
+        The controller.
+    behaviours : tuple
+        The recovery ladder, in escalation order.
+    inflation_radius : float
+        Radius (m) the global map is inflated by when the navigator checks the path is blocked.
+    dt : float
+        Control and simulation period (s).
+    safety_margin : float
+        Clearance (m) recovery manoeuvres keep from known obstacles.
+    """
+
+    robot: RobotModel
+    grid: OccupancyGrid
+    known: np.ndarray
+    file_grid: OccupancyGrid | None
+    unknown: np.ndarray
+    obstacle_radius: float
+    world: World
+    sensor: RangeSensor
+    global_planner: GlobalPlanner | None
+    local_planner: LocalPlanner
+    behaviours: tuple[Any, ...]
+    inflation_radius: float
+    dt: float
+    safety_margin: float
+
+
+def map_bounds(scenario: Scenario, pts: np.ndarray, margin: float) -> tuple[float, ...]:
+    """Map bounds: the scenario's, or the extent of everything in it plus ``margin`` (m)."""
+    if scenario.map.bounds is not None:
+        return tuple(scenario.map.bounds)
+    s, g = scenario.start, scenario.goal
+    allp = np.vstack([pts.reshape(-1, 2), scenario.unknown_points(), [s[:2], g]])
+    lo, hi = allp.min(axis=0) - margin, allp.max(axis=0) + margin
+    return (float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1]))
+
+
+def known_map(scenario: Scenario) -> tuple[OccupancyGrid, np.ndarray, OccupancyGrid | None]:
+    """What the global planner knows: (grid, known obstacle points, grid loaded from a file).
+
+    A scenario with ``map.file`` gets that file's grid (and no point obstacles); otherwise the
+    grid is rasterised from the known points (obstacles, walls, segments) at ``map.resolution``
+    within ``map.bounds`` (default: everything in the scenario plus a margin).
+    """
+    path = scenario.map_path()
+    if path is not None:
+        from groundnav import maps
+
+        # a ROS YAML carries its own resolution; images and .map files take map.resolution
+        res = None if path.suffix.lower() in (".yaml", ".yml") else scenario.map.resolution
+        grid = maps.load(path, resolution=res, unknown_free=scenario.map.unknown_free)
+        return grid, np.zeros((0, 2)), grid
+    known = scenario.known_points()
+    margin = 2.0 * scenario.robot.footprint_radius + 2.0 * scenario.map.resolution
+    b = map_bounds(scenario, known, margin)
+    grid = OccupancyGrid.from_points(known[:, 0], known[:, 1], scenario.map.resolution, bounds=b)
+    return grid, known, None
+
+
+def _safety_margin(local_planner: Any) -> float:
+    """The clearance the controller keeps (its config's ``safety_margin``), else 0."""
+    config = getattr(local_planner, "config", None)
+    return max(float(getattr(config, "safety_margin", 0.0)), 0.0)
+
+
+def build(
+    scenario: Scenario,
+    *,
+    global_planner: GlobalPlanner | None = None,
+    local_planner: LocalPlanner | None = None,
+) -> Parts:
+    """The parts ``scenario`` describes, with ``global_planner`` / ``local_planner`` (when
+    given) in place of the registered ones its ``type`` fields name.
+
+    Raises
+    ------
+    ConfigError
+        When a named part is not registered or its settings are invalid.
+    MapError
+        When ``map.file`` cannot be loaded.
+    """
+    lp = local_planner if local_planner is not None else make_controller(
+        scenario.local_planner.type, scenario)
+    gp = global_planner
+    if gp is None and scenario.global_planner.type != "none":
+        gp = make_planner(scenario.global_planner.type, scenario)
+    behaviours = default_behaviours(scenario.navigation.recovery_behaviours, scenario)
+    grid, known, file_grid = known_map(scenario)
+    unknown = scenario.unknown_points()
+    radius = float(scenario.map.obstacle_radius)
+    world = World(np.vstack([known, unknown]), radius, grid=file_grid)
+    return Parts(
+        robot=scenario.robot.model(),
+        grid=grid,
+        known=known,
+        file_grid=file_grid,
+        unknown=unknown,
+        obstacle_radius=radius,
+        world=world,
+        sensor=RangeSensor(scenario.sensor.range),
+        global_planner=gp,
+        local_planner=lp,
+        behaviours=behaviours,
+        inflation_radius=planning_radius(scenario),
+        dt=scenario.local_planner.dt,
+        safety_margin=_safety_margin(lp),
+    )
