@@ -19,7 +19,6 @@ import numpy as np
 import groundnav as gn
 from groundnav.control import register_controller
 
-
 REACH = 3.0  # m: how far ahead the free distance is measured
 STEP = 0.05  # m between the poses checked along a heading
 MARGIN = 0.05  # m of clearance kept from obstacles
