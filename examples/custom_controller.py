@@ -6,7 +6,8 @@ Run: python examples/custom_controller.py
 distance along a fan of headings, steers proportionally towards the heading that best trades
 pointing at the sub-goal against room to drive, and slows down (within the acceleration limits)
 so it can always brake before the nearest obstacle straight ahead. It satisfies the
-``groundnav.control.LocalPlanner`` contract (``reset`` and ``command``), so it can be passed to the navigator directly, or registered under a name that scenarios (and
+``groundnav.control.LocalPlanner`` contract (``reset`` and ``command``), so it can be passed
+to the navigator directly, or registered under a name that scenarios (and
 ``--set local_planner.type=pursuit``) can use.
 """
 
