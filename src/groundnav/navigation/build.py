@@ -35,8 +35,10 @@ class Parts:
     ----------
     robot : RobotModel
         Footprint and kinematic limits (m, m/s, rad/s, m/s^2, rad/s^2).
-    grid : OccupancyGrid
-        The global map the run starts with (sensed obstacles are stamped into a copy).
+    grid : OccupancyGrid or None
+        The global map the run starts with (sensed obstacles are stamped into a copy); None
+        when nothing needs one (no global planner and no map file), so a local-planner-only
+        run over a huge area allocates no grid.
     known : ndarray, shape (N, 2)
         Obstacle points known to the planners (m); empty for file maps.
     file_grid : OccupancyGrid or None
@@ -64,7 +66,7 @@ class Parts:
     """
 
     robot: RobotModel
-    grid: OccupancyGrid
+    grid: OccupancyGrid | None
     known: np.ndarray
     file_grid: OccupancyGrid | None
     unknown: np.ndarray
@@ -139,7 +141,10 @@ def build(
     if gp is None and scenario.global_planner.type != "none":
         gp = make_planner(scenario.global_planner.type, scenario)
     behaviours = default_behaviours(scenario.navigation.recovery_behaviours, scenario)
-    grid, known, file_grid = known_map(scenario)
+    if gp is not None or scenario.map_path() is not None:
+        grid, known, file_grid = known_map(scenario)
+    else:
+        grid, known, file_grid = None, scenario.known_points(), None
     unknown = scenario.unknown_points()
     radius = float(scenario.map.obstacle_radius)
     world = World(np.vstack([known, unknown]), radius, grid=file_grid)

@@ -42,6 +42,7 @@ from groundnav.errors import NoPathFound, PlanningError
 from groundnav.geometry import Pose, Twist
 from groundnav.grid import OccupancyGrid
 from groundnav.navigation.build import Parts, build
+from groundnav.navigation.mapping import LiveMap
 from groundnav.navigation.recovery import (
     OscillationDetector,
     Override,
@@ -133,7 +134,7 @@ class _Run:
         self.follow = self.nav.follow_global and self.use_global
         self.sensed = np.full(len(parts.unknown), -1, dtype=int)  # first step each was sensed
         self.active = np.zeros(len(parts.unknown), dtype=bool)  # sensed and not cleared
-        self.grid = parts.grid
+        self.map = LiveMap(parts.grid, parts.inflation_radius) if parts.grid is not None else None
         self.path: Path | None = None
         self.initial_plan: Path | None = None
         self.override: Override | None = None
@@ -143,7 +144,7 @@ class _Run:
         self.progress = ProgressChecker(self.nav.stuck_distance, self.nav.stuck_time)
         self.oscillation = OscillationDetector()
         self.rec = TraceRecorder(self._trace_header(), record_samples)
-        self._set_grid(self.grid)
+        self.local_obs = self._local_obstacles()
 
     # ------------------------------------------------------------------ set-up and end
     def _trace_header(self) -> Trace:
@@ -164,7 +165,7 @@ class _Run:
             obstacle_radius=p.obstacle_radius,
             sensor_range=sc.sensor.range,
             # point maps without a global planner are drawn as points, as in the classic demo
-            grid=None if (not self.use_global and p.file_grid is None) else p.grid,
+            grid=p.grid,
         )
 
     def execute(self) -> Trace:
@@ -265,29 +266,34 @@ class _Run:
             self.sensed[newly[self.sensed[newly] < 0]] = self.k
             self.active[newly] = True
             self.rec.event(self.t, "sensed", f"{newly.size} unknown obstacle(s) sensed")
-            pts = p.unknown[newly]
-            self._set_grid(self.grid.with_occupied(*_in_map(self.grid, pts).T))
+            if self.map is not None:
+                self.map.add(p.unknown[newly])
+            self.local_obs = self._local_obstacles()
         return newly
 
-    def _set_grid(self, grid: OccupancyGrid) -> None:
-        """Adopt a new global map: inflate it, and update what the controller knows."""
-        self.grid = grid
-        self.inflated = grid.inflated(self.parts.inflation_radius)
-        self.local_obs = self._local_obstacles()
+    @property
+    def grid(self) -> OccupancyGrid:
+        """The global map as the robot knows it now."""
+        return self.map.grid
+
+    @property
+    def inflated(self) -> OccupancyGrid:
+        """The global map inflated by the planning radius."""
+        return self.map.inflated
 
     def _local_obstacles(self) -> PointObstacles | GridObstacles:
         """What the controller knows: the known map plus every sensed unknown obstacle."""
         p = self.parts
+        if p.file_grid is not None:  # the file map is the global map: it holds the stamps
+            return GridObstacles(self.map.grid)
         seen = p.unknown[self.active]
-        if p.file_grid is not None:
-            g = p.file_grid
-            if len(seen):
-                g = g.with_occupied(*_in_map(g, seen).T)
-            return GridObstacles(g)
         return PointObstacles(np.vstack([p.known, seen]), radius=p.obstacle_radius)
 
     def _blocked(self, x: float, y: float) -> bool:
-        """Whether a world point lies in a blocked cell of the inflated map."""
+        """Whether a world point lies in a blocked cell of the inflated map (none without a
+        global map)."""
+        if self.map is None:
+            return False
         r, c = self.inflated.world_to_cell(x, y)
         return bool(self.inflated.in_bounds(r, c) and self.inflated.occupied[r, c])
 
@@ -529,18 +535,13 @@ class _Run:
         forget = idx[~seen]
         if forget.size:
             self.active[forget] = False
-            kept = p.unknown[self.active]
-            self._set_grid(p.grid.with_occupied(*_in_map(p.grid, kept).T) if len(kept)
-                           else p.grid)
+            if self.map is not None:
+                self.map = LiveMap(p.grid, p.inflation_radius)
+                self.map.add(p.unknown[self.active])
+            self.local_obs = self._local_obstacles()
             self.rec.event(self.t, "clear", f"forgot {forget.size} sensed obstacle(s) out of "
                                             "view")
         return int(forget.size)
-
-
-def _in_map(grid: OccupancyGrid, pts: np.ndarray) -> np.ndarray:
-    """The points that fall inside the grid."""
-    r, c = grid.world_to_cell(pts[:, 0], pts[:, 1])
-    return pts[grid.in_bounds(r, c)]
 
 
 def _path_blocked(inflated: OccupancyGrid, pts: np.ndarray) -> bool:
