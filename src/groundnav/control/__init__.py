@@ -5,6 +5,10 @@ optionally, the global path into one velocity command per control step. Scenario
 with ``local_planner.type``; :func:`make_controller` builds a registered one (``"dwa"``,
 anything added with :func:`register_controller` or an installed ``groundnav.controllers``
 entry point).
+
+DWA's objectives are presets of critics (:mod:`groundnav.control.presets`); add one with
+:func:`register_objective` and name it in ``DWAConfig(objective=...)`` or a scenario's
+``local_planner.objective``.
 """
 
 from __future__ import annotations
@@ -14,22 +18,36 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from groundnav.control.config import FoxGains, PythonRoboticsGains, RosGains, WindowSettings
+from groundnav.control.critics import BaseCritic, Critic, CriticContext, Selector
 from groundnav.control.dwa import DWAConfig, DWAPlanner, Evaluation
 from groundnav.control.obstacles import GridObstacles, PointObstacles, as_obstacles
+from groundnav.control.presets import Preset, register_objective
 from groundnav.geometry import Pose, Twist
-from groundnav.registry import CONTROLLERS
+from groundnav.registry import CONTROLLERS, OBJECTIVES
 
 __all__ = [
     "CONTROLLERS",
+    "OBJECTIVES",
+    "BaseCritic",
+    "Critic",
+    "CriticContext",
     "DWAConfig",
     "DWAPlanner",
     "Evaluation",
+    "FoxGains",
     "GridObstacles",
     "LocalPlanner",
     "PointObstacles",
+    "Preset",
+    "PythonRoboticsGains",
+    "RosGains",
+    "Selector",
+    "WindowSettings",
     "as_obstacles",
     "make_controller",
     "register_controller",
+    "register_objective",
 ]
 
 

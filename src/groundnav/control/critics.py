@@ -1,9 +1,21 @@
-"""Trajectory critics: each scores all K rolled-out samples at once; lower is better, inf rejects.
+"""Trajectory critics and selectors: each critic scores all K rolled-out samples at once.
+
+Lifecycle (the design of ROS 2 Navigation's DWB ``dwb_core::TrajectoryCritic``,
+nav2_dwb_controller/dwb_core/include/dwb_core/trajectory_critic.hpp; re-implemented, not
+copied): once per control step the planner calls every critic's ``prepare(context)`` (shared
+work, e.g. Fox's free distance), then ``score(trajectories)`` ((K,) costs, lower is better,
+``inf`` inadmissible), and after choosing ``debrief(chosen)`` with the chosen command (stateful
+critics such as the oscillation memory update here); ``reset()`` forgets memory. DWB scores one
+trajectory per call; here every call is vectorised over the K samples.
+
+*Hard* critics only reject (0 or inf); a hard critic that is ``relaxable`` is reset and scored
+again when nothing is admissible (ROS clears its oscillation flags that way). A *selector*
+may change the choice after the argmin (PythonRobotics' stuck fix).
 
 Sources (paraphrased, no code copied):
 
 - PythonRobotics ``dynamic_window_approach.py`` (A. Sakai): goal-heading, speed and obstacle
-  costs of the final pose / whole trajectory.
+  costs of the final pose / whole trajectory, and the turn-in-place fix when stuck.
 - D. Fox, W. Burgard, S. Thrun, "The Dynamic Window Approach to Collision Avoidance", IEEE
   Robotics & Automation Magazine 4(1), 1997: admissible velocities v <= sqrt(2 dist vb) and
   omega <= sqrt(2 dist omegab); objective heading + dist + velocity, each normalised to [0, 1].
@@ -17,19 +29,478 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
-from groundnav.geometry import point_to_polyline_distance, wrap_angle
+from groundnav.errors import GroundnavError
+from groundnav.geometry import Twist, point_to_polyline_distance, wrap_angle
+from groundnav.robot import RobotModel
 
 LETHAL_COST = 252.0
 
 
 @dataclass
+class CriticContext:
+    """What one control step knows; handed to every critic's ``prepare``.
+
+    Parameters
+    ----------
+    pose : ndarray, shape (3,)
+        Robot pose (x m, y m, yaw rad).
+    goal : ndarray, shape (2,)
+        Current (sub-)goal (m).
+    samples : ndarray, shape (K, 2)
+        The sampled commands (v m/s, omega rad/s), one per trajectory.
+    min_clearance : ndarray, shape (K,)
+        Minimum footprint clearance along each trajectory (m; <= 0 collides).
+    twist : Twist
+        The current velocity.
+    robot : RobotModel
+        Footprint and kinematic limits.
+    obstacles : object, optional
+        What the robot knows (:class:`~groundnav.control.obstacles.PointObstacles` or
+        :class:`~groundnav.control.obstacles.GridObstacles`): anything with
+        ``clearance(poses, robot, max_range)``.
+    obstacle_range : float
+        Obstacles beyond this distance from a pose are ignored (m).
+    path : ndarray, shape (N, 2), optional
+        The rest of the global path (m).
+    target_speed : float, optional
+        Preferred speed when the planner should stop at the goal (m/s).
+    """
+
+    pose: np.ndarray
+    goal: np.ndarray
+    samples: np.ndarray
+    min_clearance: np.ndarray
+    twist: Twist = field(default_factory=Twist)
+    robot: RobotModel = field(default_factory=RobotModel)
+    obstacles: Any = None
+    obstacle_range: float = math.inf
+    path: np.ndarray | None = None
+    target_speed: float | None = None
+
+
+@runtime_checkable
+class Critic(Protocol):
+    """A named, weighted, vectorised trajectory score with DWB's lifecycle.
+
+    ``weight`` multiplies the score in the planner's sum; ``hard`` critics only reject (0 or
+    inf); ``relaxable`` hard critics are reset and scored again when nothing is admissible.
+    """
+
+    name: str
+    weight: float
+    hard: bool
+    relaxable: bool
+
+    def prepare(self, context: CriticContext) -> None: ...
+
+    def score(self, trajectories: np.ndarray) -> np.ndarray: ...
+
+    def debrief(self, chosen: Twist) -> None: ...
+
+    def reset(self) -> None: ...
+
+
+@runtime_checkable
+class Selector(Protocol):
+    """A rule applied after the argmin: return ``(index, reason)`` to change the choice, or
+    None to keep it. ``cost`` is the (K,) total (inf inadmissible)."""
+
+    name: str
+
+    def select(
+        self, context: CriticContext, cost: np.ndarray, chosen: int
+    ) -> tuple[int, str] | None: ...
+
+
+class BaseCritic:
+    """Default lifecycle: ``prepare`` keeps the context, ``debrief`` and ``reset`` do nothing.
+
+    Subclasses implement ``score(trajectories)`` and read the step's data from
+    :attr:`context`.
+    """
+
+    hard: ClassVar[bool] = False
+    relaxable: ClassVar[bool] = False
+    _context: CriticContext | None = None
+
+    def prepare(self, context: CriticContext) -> None:
+        """Keep ``context`` for the following ``score`` calls."""
+        self._context = context
+
+    @property
+    def context(self) -> CriticContext:
+        """The context of the last ``prepare``.
+
+        Raises
+        ------
+        GroundnavError
+            When ``prepare`` has not been called yet.
+        """
+        if self._context is None:
+            name = getattr(self, "name", type(self).__name__)
+            raise GroundnavError(f"critic {name!r}: score() called before prepare()")
+        return self._context
+
+    def debrief(self, chosen: Twist) -> None:
+        """Nothing to remember."""
+
+    def reset(self) -> None:
+        """Nothing to forget."""
+
+
+def _goal_angle(poses: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """|angle| between each pose's heading and the direction from its position to the goal."""
+    bearing = np.arctan2(goal[1] - poses[:, 1], goal[0] - poses[:, 0])
+    return np.abs(wrap_angle(bearing - poses[:, 2]))
+
+
+def _heading_cost(trajectories: np.ndarray, goal: np.ndarray, reach_radius: float) -> np.ndarray:
+    """Goal angle at the final pose; 0 for trajectories that pass within ``reach_radius`` of the
+    goal (they get there within the horizon, so where they point afterwards does not matter).
+
+    Without this, a goal closer than the horizon's reach makes every trajectory that drives
+    through it score badly (its end pose has the goal behind it) and DWA orbits the goal.
+    """
+    ang = _goal_angle(trajectories[:, -1, :], goal)
+    if reach_radius <= 0:
+        return ang
+    d2 = (trajectories[:, :, 0] - goal[0]) ** 2 + (trajectories[:, :, 1] - goal[1]) ** 2
+    return np.where(d2.min(axis=1) <= reach_radius**2, 0.0, ang)
+
+
+@dataclass
+class ToGoalHeadingCritic(BaseCritic):
+    """PythonRobotics ``calc_to_goal_cost``: |angle| (rad) between the final heading and the
+    direction to the goal; 0 for trajectories passing within ``reach_radius`` (m) of the goal
+    (0 keeps the original).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> traj = np.array([[[0.5, 0.0, 0.0], [1.0, 0.0, 0.0]]])  # ends at (1, 0) facing +x
+    >>> critic = ToGoalHeadingCritic()
+    >>> critic.prepare(CriticContext(np.zeros(3), np.array([1.0, 2.0]), np.zeros((1, 2)),
+    ...                              np.ones(1)))
+    >>> float(critic.score(traj)[0]) == np.pi / 2  # the goal is straight to its left
+    True
+    """
+
+    weight: float = 0.15
+    reach_radius: float = 0.0
+    name: str = "to_goal"
+
+    def score(self, trajectories: np.ndarray) -> np.ndarray:
+        return _heading_cost(trajectories, self.context.goal, self.reach_radius)
+
+
+@dataclass
+class SpeedCritic(BaseCritic):
+    """PythonRobotics speed cost: ``max_speed - v`` of the sample (m/s).
+
+    When the planner is told to stop at the goal, the preferred speed is instead the "arrive"
+    speed ``context.target_speed`` (the fastest speed from which the robot can still stop at
+    the goal) and the cost is ``|target - v|``; this keeps a sluggish robot from orbiting a
+    goal it reaches too fast.
+    """
+
+    weight: float = 1.0
+    name: str = "speed"
+
+    def score(self, trajectories: np.ndarray) -> np.ndarray:
+        ctx = self.context
+        if ctx.target_speed is None:
+            return ctx.robot.limits.max_speed - ctx.samples[:, 0]
+        return np.abs(ctx.target_speed - ctx.samples[:, 0])
+
+
+@dataclass
+class ObstacleCritic(BaseCritic):
+    """``1 / (min clearance + offset)`` (1/m) along the trajectory; inf when the clearance is
+    at most ``safety_margin`` (m).
+
+    With ``offset`` = robot radius (m) this is PythonRobotics' 1 / (minimum centre distance)
+    for a circular robot among points (the preset uses the footprint radius); ``offset=0``
+    gives the plain 1 / clearance, which repels much harder close to obstacles.
+    """
+
+    weight: float = 1.0
+    safety_margin: float = 0.0
+    offset: float = 0.0
+    name: str = "obstacle"
+
+    def score(self, trajectories: np.ndarray) -> np.ndarray:
+        clear = self.context.min_clearance
+        c = clear + self.offset
+        with np.errstate(divide="ignore"):
+            out = 1.0 / np.where(c > 0, c, 1.0)
+        return np.where(clear > self.safety_margin, out, np.inf)
+
+
+def free_arc_distance(
+    pose: np.ndarray,
+    samples: np.ndarray,
+    obstacles: Any,
+    robot: RobotModel,
+    cap: float,
+    margin: float = 0.0,
+    max_range: float = math.inf,
+) -> np.ndarray:
+    """Fox et al.'s dist(v, omega): how far the footprint can move along each sample's arc.
+
+    The arc has curvature omega / v (driven backwards for v < 0); it is sampled every
+    footprint_radius / 4 m (the spacing the simulator checks at), and the distance is that of
+    the last sample before the clearance drops to ``margin`` (conservative). A pure rotation
+    (v = 0) does not translate: its distance is ``cap`` (the rollout check still rejects a
+    turning rectangle that would hit something).
+
+    Parameters
+    ----------
+    pose : ndarray, shape (3,)
+        Start pose (x m, y m, yaw rad).
+    samples : ndarray, shape (K, 2)
+        Commands (v m/s, omega rad/s).
+    obstacles : object
+        Anything with ``clearance(poses, robot, max_range)``.
+    robot : RobotModel
+        The footprint.
+    cap : float
+        Largest distance reported (m).
+    margin : float
+        Clearance counted as touching (m).
+    max_range : float
+        Obstacle search range per pose (m).
+
+    Returns
+    -------
+    ndarray, shape (K,)
+        Free distance (m), in [0, cap].
+    """
+    ds = max(robot.footprint_radius / 4.0, 1e-3)
+    m = max(int(math.ceil(cap / ds)), 1)
+    s = ds * np.arange(1, m + 1)[None, :]  # (1, M) arc length
+    v, w = samples[:, 0:1], samples[:, 1:2]
+    sign = np.where(v < 0, -1.0, 1.0)
+    kappa = np.where(np.abs(v) > 1e-12, w / np.where(np.abs(v) > 1e-12, np.abs(v), 1.0), 0.0)
+    x0, y0, th0 = pose[0], pose[1], pose[2]
+    phi = kappa * s  # heading change along the arc (per unit of forward travel)
+    straight = np.abs(kappa) < 1e-9
+    safe_k = np.where(straight, 1.0, kappa)
+    dx = np.where(straight, s * np.cos(th0), (np.sin(th0 + phi) - np.sin(th0)) / safe_k)
+    dy = np.where(straight, s * np.sin(th0), -(np.cos(th0 + phi) - np.cos(th0)) / safe_k)
+    th = th0 + sign * phi
+    poses = np.stack([x0 + sign * dx, y0 + sign * dy, th], axis=-1)  # (K, M, 3)
+    clear = obstacles.clearance(poses.reshape(-1, 3), robot, max_range).reshape(len(samples), m)
+    hit = clear <= margin
+    first = np.where(hit.any(axis=1), hit.argmax(axis=1), m)  # index of first colliding sample
+    dist = np.minimum(first * ds, cap)
+    return np.where(np.abs(samples[:, 0]) > 1e-12, dist, cap)
+
+
+@dataclass
+class FoxAdmissibilityCritic(BaseCritic):
+    """Fox et al. admissible velocities: |v| <= sqrt(2 d vb) and |omega| <= sqrt(2 d wb).
+
+    ``prepare`` computes ``d``, the paper's dist(v, omega): the free distance along each
+    sample's curvature (:func:`free_arc_distance`, capped at ``cap``). Rollouts whose
+    clearance drops to ``safety_margin`` within the horizon are rejected too, so the chosen
+    trajectory is always collision-free over predict_time.
+
+    Parameters
+    ----------
+    brake_decel : float
+        vb (m/s^2).
+    brake_yaw_decel : float
+        omega_b (rad/s^2).
+    safety_margin : float
+        Clearance counted as touching (m).
+    cap : float
+        Largest free distance considered (m).
+
+    Examples
+    --------
+    A 0.5 m disc facing a point 2.5 m ahead touches it after 2 m; the last free arc sample
+    (every 0.125 m) is at 1.875 m, so with vb = 0.2 m/s^2 it may drive at most
+    sqrt(2 * 1.875 * 0.2) = 0.87 m/s.
+
+    >>> import numpy as np
+    >>> from groundnav.control.obstacles import PointObstacles
+    >>> from groundnav.robot import RobotModel
+    >>> samples = np.array([[0.8, 0.0], [1.0, 0.0]])
+    >>> ctx = CriticContext(np.zeros(3), np.array([5.0, 0.0]), samples, np.ones(2),
+    ...                     robot=RobotModel(radius=0.5),
+    ...                     obstacles=PointObstacles(np.array([[2.5, 0.0]])))
+    >>> critic = FoxAdmissibilityCritic(brake_decel=0.2, brake_yaw_decel=1.0)
+    >>> critic.prepare(ctx)
+    >>> critic.free_distance.tolist(), critic.score(np.zeros((2, 1, 3))).tolist()
+    ([1.875, 1.875], [0.0, inf])
+    """
+
+    brake_decel: float
+    brake_yaw_decel: float
+    safety_margin: float = 0.0
+    cap: float = 3.0
+    weight: float = 1.0
+    name: str = "fox_admissible"
+    hard: ClassVar[bool] = True
+    free_distance: np.ndarray | None = field(default=None, init=False, repr=False,
+                                             compare=False)
+
+    def prepare(self, context: CriticContext) -> None:
+        super().prepare(context)
+        self.free_distance = free_arc_distance(
+            context.pose, context.samples, context.obstacles, context.robot, self.cap,
+            self.safety_margin, context.obstacle_range,
+        )
+
+    def score(self, trajectories: np.ndarray) -> np.ndarray:
+        ctx = self.context
+        d = self.free_distance
+        v_ok = np.abs(ctx.samples[:, 0]) <= np.sqrt(2.0 * d * self.brake_decel) + 1e-12
+        w_ok = np.abs(ctx.samples[:, 1]) <= np.sqrt(2.0 * d * self.brake_yaw_decel) + 1e-12
+        ok = v_ok & w_ok & (ctx.min_clearance > self.safety_margin)
+        return np.where(ok, 0.0, np.inf)
+
+
+@dataclass
+class FoxHeadingCritic(BaseCritic):
+    """Fox heading term as a cost: |goal angle| / pi at the predicted final pose, in [0, 1]
+    (0 within ``reach_radius`` m of the goal, as :class:`ToGoalHeadingCritic`)."""
+
+    weight: float = 0.15
+    reach_radius: float = 0.0
+    name: str = "fox_heading"
+
+    def score(self, trajectories: np.ndarray) -> np.ndarray:
+        return _heading_cost(trajectories, self.context.goal, self.reach_radius) / math.pi
+
+
+@dataclass
+class FoxDistanceCritic(BaseCritic):
+    """Fox dist term as a cost: ``1 - min(c, cap) / cap`` in [0, 1], ``c`` the minimum
+    footprint clearance (m) along the rollout arc; the cap (m) plays the paper's 'large
+    constant' when nothing is near. (The paper's dist is the free distance along the
+    curvature; as an objective term that lets the robot graze obstacles it moves parallel to,
+    so the clearance is used here and the free distance only for admissibility.)"""
+
+    weight: float = 0.2
+    cap: float = 3.0
+    name: str = "fox_distance"
+
+    def score(self, trajectories: np.ndarray) -> np.ndarray:
+        d = np.maximum(self.context.min_clearance, 0.0)
+        return 1.0 - np.minimum(d, self.cap) / self.cap
+
+
+@dataclass
+class FoxVelocityCritic(BaseCritic):
+    """Fox velocity term as a cost: ``(max_speed - v) / (max_speed - min_speed)`` in [0, 1]."""
+
+    weight: float = 1.0
+    name: str = "fox_velocity"
+
+    def score(self, trajectories: np.ndarray) -> np.ndarray:
+        ctx = self.context
+        lim = ctx.robot.limits
+        span = max(lim.max_speed - lim.min_speed, 1e-12)
+        return (lim.max_speed - ctx.samples[:, 0]) / span
+
+
+def _reference_path(context: CriticContext) -> np.ndarray:
+    if context.path is not None and len(context.path) > 0:
+        return context.path
+    return np.vstack([context.pose[:2], context.goal])
+
+
+def _forward_points(trajectories: np.ndarray, distance: float) -> np.ndarray:
+    end = trajectories[:, -1, :]
+    return end[:, :2] + distance * np.column_stack([np.cos(end[:, 2]), np.sin(end[:, 2])])
+
+
+@dataclass
+class PathDistanceCritic(BaseCritic):
+    """ROS path cost: distance (m) from the trajectory endpoint to the path (the straight line
+    robot -> goal when no path is given)."""
+
+    weight: float = 32.0
+    name: str = "path_distance"
+
+    def score(self, trajectories: np.ndarray) -> np.ndarray:
+        return point_to_polyline_distance(trajectories[:, -1, :2], _reference_path(self.context))
+
+
+@dataclass
+class GoalDistanceCritic(BaseCritic):
+    """ROS goal cost: Euclidean distance (m) from the trajectory endpoint to the goal."""
+
+    weight: float = 24.0
+    name: str = "goal_distance"
+
+    def score(self, trajectories: np.ndarray) -> np.ndarray:
+        return np.hypot(*(trajectories[:, -1, :2] - self.context.goal).T)
+
+
+@dataclass
+class AlignmentCritic(BaseCritic):
+    """ROS alignment cost: path distance (m) of the point ``forward_point_distance`` (m) ahead
+    of the endpoint; switched off (0) when the robot is within that distance of the goal, as
+    in ROS."""
+
+    weight: float = 32.0
+    forward_point_distance: float = 0.325
+    name: str = "alignment"
+
+    def score(self, trajectories: np.ndarray) -> np.ndarray:
+        ctx = self.context
+        if np.hypot(*(ctx.pose[:2] - ctx.goal)) <= self.forward_point_distance:
+            return np.zeros(len(trajectories))
+        fp = _forward_points(trajectories, self.forward_point_distance)
+        return point_to_polyline_distance(fp, _reference_path(ctx))
+
+
+@dataclass
+class GoalFrontCritic(BaseCritic):
+    """ROS goal-front cost: goal distance (m) of the forward point ``forward_point_distance``
+    (m) ahead of the endpoint."""
+
+    weight: float = 24.0
+    forward_point_distance: float = 0.325
+    name: str = "goal_front"
+
+    def score(self, trajectories: np.ndarray) -> np.ndarray:
+        fp = _forward_points(trajectories, self.forward_point_distance)
+        return np.hypot(*(fp - self.context.goal).T)
+
+
+@dataclass
+class OccDistCritic(BaseCritic):
+    """ROS obstacle cost: maximum costmap cost along the trajectory, ``252 exp(-k c)`` for a
+    footprint clearance c (m) within ``inflation_clearance`` (m) (costmap_2d inflation with
+    ``cost_scaling_factor`` k, 1/m), 0 beyond; inf at or below ``safety_margin`` (m)."""
+
+    weight: float = 0.01
+    cost_scaling_factor: float = 10.0
+    inflation_clearance: float = 0.55
+    safety_margin: float = 0.0
+    name: str = "occdist"
+
+    def score(self, trajectories: np.ndarray) -> np.ndarray:
+        c = self.context.min_clearance
+        cost = np.where(
+            c <= self.inflation_clearance,
+            LETHAL_COST * np.exp(-self.cost_scaling_factor * np.maximum(c, 0.0)),
+            0.0,
+        )
+        return np.where(c > self.safety_margin, cost, np.inf)
+
+
+@dataclass
 class OscillationState:
     """ROS-style oscillation flags: once the robot reverses a direction it may not switch back
-    until it has moved ``oscillation_reset_dist`` m or turned ``oscillation_reset_angle`` rad."""
+    until it has moved ``reset_dist`` m or turned ``reset_angle`` rad from where it reversed."""
 
     forward_pos_only: bool = False
     forward_neg_only: bool = False
@@ -63,284 +534,40 @@ class OscillationState:
 
 
 @dataclass
-class CriticContext:
-    """Everything critics may read: the robot state, goal, samples, clearances, optional path."""
+class OscillationCritic(BaseCritic):
+    """ROS oscillation suppression: rejects samples that would flip a flagged direction.
 
-    pose: np.ndarray
-    goal: np.ndarray
-    samples: np.ndarray
-    min_clearance: np.ndarray
-    max_speed: float
-    path: np.ndarray | None = None
-    feasible: np.ndarray | None = None
-    target_speed: float | None = None
-    free_distance: np.ndarray | None = None
-    oscillation: OscillationState = field(default_factory=OscillationState)
+    ``debrief`` records each chosen command (at the pose of its ``prepare``); after a sign
+    flip of v or omega the old sign is rejected until the robot has moved ``reset_dist`` (m)
+    or turned ``reset_angle`` (rad). Relaxable: when nothing else is admissible the planner
+    resets it, as ROS does.
 
-
-@runtime_checkable
-class Critic(Protocol):
-    """A named, weighted, vectorised trajectory score; ``hard`` critics only reject (0 or inf)."""
-
-    name: str
-    weight: float
-    hard: bool
-
-    def score(self, trajectories: np.ndarray, context: CriticContext) -> np.ndarray: ...
-
-
-def _goal_angle(poses: np.ndarray, goal: np.ndarray) -> np.ndarray:
-    """|angle| between each pose's heading and the direction from its position to the goal."""
-    bearing = np.arctan2(goal[1] - poses[:, 1], goal[0] - poses[:, 0])
-    return np.abs(wrap_angle(bearing - poses[:, 2]))
-
-
-def _heading_cost(trajectories: np.ndarray, goal: np.ndarray, reach_radius: float) -> np.ndarray:
-    """Goal angle at the final pose; 0 for trajectories that pass within ``reach_radius`` of the
-    goal (they get there within the horizon, so where they point afterwards does not matter).
-
-    Without this, a goal closer than the horizon's reach makes every trajectory that drives
-    through it score badly (its end pose has the goal behind it) and DWA orbits the goal.
-    """
-    ang = _goal_angle(trajectories[:, -1, :], goal)
-    if reach_radius <= 0:
-        return ang
-    d2 = (trajectories[:, :, 0] - goal[0]) ** 2 + (trajectories[:, :, 1] - goal[1]) ** 2
-    return np.where(d2.min(axis=1) <= reach_radius**2, 0.0, ang)
-
-
-@dataclass(frozen=True)
-class ToGoalHeadingCritic:
-    """PythonRobotics ``calc_to_goal_cost``: angle between final heading and goal direction
-    (0 for trajectories reaching within ``reach_radius`` of the goal; 0 keeps the original)."""
-
-    weight: float = 0.15
-    reach_radius: float = 0.0
-    name: str = "to_goal"
-    hard: bool = False
-
-    def score(self, trajectories: np.ndarray, context: CriticContext) -> np.ndarray:
-        return _heading_cost(trajectories, context.goal, self.reach_radius)
-
-
-@dataclass(frozen=True)
-class SpeedCritic:
-    """PythonRobotics speed cost: ``max_speed - v`` of the sample.
-
-    When the planner is told to stop at the goal, the preferred speed is instead the "arrive"
-    speed ``min(max_speed, sqrt(2 a d))`` (``a`` = max_accel, ``d`` = distance to the goal: the
-    fastest speed from which the robot can still brake to a stop at the goal) and the cost is
-    ``|target - v|``; this keeps a sluggish robot from orbiting a goal it reaches too fast.
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from groundnav.geometry import Twist
+    >>> samples = np.array([[0.1, 0.5], [0.1, -0.5]])
+    >>> ctx = CriticContext(np.zeros(3), np.array([5.0, 0.0]), samples, np.ones(2))
+    >>> osc = OscillationCritic()
+    >>> for w in (0.5, -0.5):  # turn left, then right: the rotation sign flipped
+    ...     osc.prepare(ctx)
+    ...     osc.debrief(Twist(0.1, w))
+    >>> osc.prepare(ctx)
+    >>> osc.score(np.zeros((2, 1, 3))).tolist()  # turning left again is rejected
+    [inf, 0.0]
     """
 
-    weight: float = 1.0
-    name: str = "speed"
-    hard: bool = False
-
-    def score(self, trajectories: np.ndarray, context: CriticContext) -> np.ndarray:
-        if context.target_speed is None:
-            return context.max_speed - context.samples[:, 0]
-        return np.abs(context.target_speed - context.samples[:, 0])
-
-
-@dataclass(frozen=True)
-class ObstacleCritic:
-    """``1 / (min clearance + offset)`` along the trajectory; inf when clearance <=
-    ``safety_margin``.
-
-    With ``offset`` = robot radius this is PythonRobotics' 1 / (minimum centre distance) for a
-    circular robot among points (the preset uses the footprint radius); ``offset=0`` gives the
-    plain 1 / clearance, which repels much harder close to obstacles.
-    """
-
-    weight: float = 1.0
-    safety_margin: float = 0.0
-    offset: float = 0.0
-    name: str = "obstacle"
-    hard: bool = False
-
-    def score(self, trajectories: np.ndarray, context: CriticContext) -> np.ndarray:
-        c = context.min_clearance + self.offset
-        with np.errstate(divide="ignore"):
-            out = 1.0 / np.where(c > 0, c, 1.0)
-        return np.where(context.min_clearance > self.safety_margin, out, np.inf)
-
-
-@dataclass(frozen=True)
-class FoxAdmissibilityCritic:
-    """Fox et al. admissible velocities: |v| <= sqrt(2 d vb) and |omega| <= sqrt(2 d wb).
-
-    ``d`` is the paper's dist(v, omega): the distance the footprint can travel along the
-    sample's curvature before it touches an obstacle (``context.free_distance``, capped; see
-    :func:`groundnav.control.dwa.free_arc_distance`); without it, the minimum clearance along
-    the rollout (a conservative stand-in). Rollouts that collide within the horizon are
-    rejected too, so the chosen trajectory is always collision-free over predict_time.
-    """
-
-    brake_decel: float
-    brake_yaw_decel: float
-    safety_margin: float = 0.0
-    weight: float = 1.0
-    name: str = "fox_admissible"
-    hard: bool = True
-
-    def score(self, trajectories: np.ndarray, context: CriticContext) -> np.ndarray:
-        if context.free_distance is not None:
-            d = context.free_distance
-        else:
-            d = np.maximum(context.min_clearance - self.safety_margin, 0.0)
-        v_ok = np.abs(context.samples[:, 0]) <= np.sqrt(2.0 * d * self.brake_decel) + 1e-12
-        w_ok = np.abs(context.samples[:, 1]) <= np.sqrt(2.0 * d * self.brake_yaw_decel) + 1e-12
-        ok = v_ok & w_ok & (context.min_clearance > self.safety_margin)
-        return np.where(ok, 0.0, np.inf)
-
-
-@dataclass(frozen=True)
-class FoxHeadingCritic:
-    """Fox heading term as a cost: |goal angle| / pi at the predicted final pose, in [0, 1]."""
-
-    weight: float = 0.15
-    reach_radius: float = 0.0
-    name: str = "fox_heading"
-    hard: bool = False
-
-    def score(self, trajectories: np.ndarray, context: CriticContext) -> np.ndarray:
-        return _heading_cost(trajectories, context.goal, self.reach_radius) / math.pi
-
-
-@dataclass(frozen=True)
-class FoxDistanceCritic:
-    """Fox dist term as a cost: ``1 - min(c, cap) / cap`` in [0, 1], ``c`` the minimum
-    footprint clearance along the rollout arc; the cap plays the paper's 'large constant' when
-    nothing is near. (The paper's dist is the free distance along the curvature; as an
-    objective term that lets the robot graze obstacles it moves parallel to, so the clearance
-    is used here and the free distance only for admissibility.)"""
-
-    weight: float = 0.2
-    cap: float = 3.0
-    name: str = "fox_distance"
-    hard: bool = False
-
-    def score(self, trajectories: np.ndarray, context: CriticContext) -> np.ndarray:
-        d = np.maximum(context.min_clearance, 0.0)
-        return 1.0 - np.minimum(d, self.cap) / self.cap
-
-
-@dataclass(frozen=True)
-class FoxVelocityCritic:
-    """Fox velocity term as a cost: ``(max_speed - v) / (max_speed - min_speed)`` in [0, 1]."""
-
-    weight: float = 1.0
-    min_speed: float = -0.5
-    name: str = "fox_velocity"
-    hard: bool = False
-
-    def score(self, trajectories: np.ndarray, context: CriticContext) -> np.ndarray:
-        span = max(context.max_speed - self.min_speed, 1e-12)
-        return (context.max_speed - context.samples[:, 0]) / span
-
-
-def _reference_path(context: CriticContext) -> np.ndarray:
-    if context.path is not None and len(context.path) > 0:
-        return context.path
-    return np.vstack([context.pose[:2], context.goal])
-
-
-def _forward_points(trajectories: np.ndarray, distance: float) -> np.ndarray:
-    end = trajectories[:, -1, :]
-    return end[:, :2] + distance * np.column_stack([np.cos(end[:, 2]), np.sin(end[:, 2])])
-
-
-@dataclass(frozen=True)
-class PathDistanceCritic:
-    """ROS path cost: distance (m) from the trajectory endpoint to the path (straight line
-    robot->goal when no path is given)."""
-
-    weight: float = 32.0
-    name: str = "path_distance"
-    hard: bool = False
-
-    def score(self, trajectories: np.ndarray, context: CriticContext) -> np.ndarray:
-        return point_to_polyline_distance(trajectories[:, -1, :2], _reference_path(context))
-
-
-@dataclass(frozen=True)
-class GoalDistanceCritic:
-    """ROS goal cost: Euclidean distance (m) from the trajectory endpoint to the goal."""
-
-    weight: float = 24.0
-    name: str = "goal_distance"
-    hard: bool = False
-
-    def score(self, trajectories: np.ndarray, context: CriticContext) -> np.ndarray:
-        return np.hypot(*(trajectories[:, -1, :2] - context.goal).T)
-
-
-@dataclass(frozen=True)
-class AlignmentCritic:
-    """ROS alignment cost: path distance of the point ``forward_point_distance`` ahead of the
-    endpoint; switched off (0) when the robot is within that distance of the goal, as in ROS."""
-
-    weight: float = 32.0
-    forward_point_distance: float = 0.325
-    name: str = "alignment"
-    hard: bool = False
-
-    def score(self, trajectories: np.ndarray, context: CriticContext) -> np.ndarray:
-        if np.hypot(*(context.pose[:2] - context.goal)) <= self.forward_point_distance:
-            return np.zeros(len(trajectories))
-        fp = _forward_points(trajectories, self.forward_point_distance)
-        return point_to_polyline_distance(fp, _reference_path(context))
-
-
-@dataclass(frozen=True)
-class GoalFrontCritic:
-    """ROS goal-front cost: goal distance of the forward point (weight goal_distance_bias)."""
-
-    weight: float = 24.0
-    forward_point_distance: float = 0.325
-    name: str = "goal_front"
-    hard: bool = False
-
-    def score(self, trajectories: np.ndarray, context: CriticContext) -> np.ndarray:
-        fp = _forward_points(trajectories, self.forward_point_distance)
-        return np.hypot(*(fp - context.goal).T)
-
-
-@dataclass(frozen=True)
-class OccDistCritic:
-    """ROS obstacle cost: maximum costmap cost along the trajectory, ``252 exp(-k c)`` for a
-    footprint clearance c within ``inflation_clearance`` (costmap_2d inflation with
-    ``cost_scaling_factor`` k), 0 beyond; inf on collision (lethal/inscribed)."""
-
-    weight: float = 0.01
-    cost_scaling_factor: float = 10.0
-    inflation_clearance: float = 0.55
-    safety_margin: float = 0.0
-    name: str = "occdist"
-    hard: bool = False
-
-    def score(self, trajectories: np.ndarray, context: CriticContext) -> np.ndarray:
-        c = context.min_clearance
-        cost = np.where(
-            c <= self.inflation_clearance,
-            LETHAL_COST * np.exp(-self.cost_scaling_factor * np.maximum(c, 0.0)),
-            0.0,
-        )
-        return np.where(c > self.safety_margin, cost, np.inf)
-
-
-@dataclass(frozen=True)
-class OscillationCritic:
-    """ROS oscillation suppression: rejects samples that would flip a flagged direction."""
-
+    reset_dist: float = 0.05
+    reset_angle: float = 0.2
     weight: float = 1.0
     name: str = "oscillation"
-    hard: bool = True
+    hard: ClassVar[bool] = True
+    relaxable: ClassVar[bool] = True
+    state: OscillationState = field(default_factory=OscillationState, compare=False)
 
-    def score(self, trajectories: np.ndarray, context: CriticContext) -> np.ndarray:
-        st = context.oscillation
-        v, w = context.samples[:, 0], context.samples[:, 1]
+    def score(self, trajectories: np.ndarray) -> np.ndarray:
+        st = self.state
+        v, w = self.context.samples[:, 0], self.context.samples[:, 1]
         bad = np.zeros(len(v), dtype=bool)
         if st.forward_pos_only:
             bad |= v < 0
@@ -351,3 +578,49 @@ class OscillationCritic:
         if st.rot_neg_only:
             bad |= w > 0
         return np.where(bad, np.inf, 0.0)
+
+    def debrief(self, chosen: Twist) -> None:
+        """Record ``chosen`` at the prepared pose; clear the flags after enough motion."""
+        self.state.update(self.context.pose, chosen.v, chosen.omega, self.reset_dist,
+                          self.reset_angle)
+
+    def reset(self) -> None:
+        """Forget every flag and the last signs."""
+        self.state = OscillationState()
+
+
+@dataclass
+class StuckTurnSelector:
+    """PythonRobotics' stuck fix: when the best speed and the current speed are both below
+    ``stuck_speed`` (m/s), turn in place clockwise.
+
+    PythonRobotics sets the yaw rate to ``-max_delta_yaw_rate`` outright; here the sample with
+    the best trajectory's speed whose yaw rate is closest to it (the most negative yaw rate in
+    the dynamic window) is taken, and only if it is admissible, so acceleration limits hold.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> samples = np.array([[0.0, -0.1], [0.0, 0.0], [0.0, 0.1]])
+    >>> ctx = CriticContext(np.zeros(3), np.array([5.0, 0.0]), samples, np.ones(3))
+    >>> StuckTurnSelector().select(ctx, np.array([1.0, 0.5, 1.0]), 1)
+    (0, 'stuck (v ~ 0): turning in place clockwise')
+    """
+
+    stuck_speed: float = 0.001
+    name: str = "stuck_turn"
+
+    def select(
+        self, context: CriticContext, cost: np.ndarray, chosen: int
+    ) -> tuple[int, str] | None:
+        """The turn-in-place sample when stuck and admissible, else None."""
+        samples, eps = context.samples, self.stuck_speed
+        v_best = samples[chosen, 0]
+        if abs(v_best) >= eps or abs(context.twist.v) >= eps:
+            return None
+        same_v = np.flatnonzero(np.abs(samples[:, 0] - v_best) <= 1e-12)
+        target = -context.robot.limits.max_delta_yaw_rate
+        turn = same_v[np.argmin(np.abs(samples[same_v, 1] - target))]
+        if np.isfinite(cost[turn]):
+            return int(turn), "stuck (v ~ 0): turning in place clockwise"
+        return None

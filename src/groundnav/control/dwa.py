@@ -1,18 +1,26 @@
 """Dynamic Window Approach local planner: window -> rollout -> weighted critics -> argmin.
 
-Objectives (``DWAConfig.objective``), each documented against its source:
+Each control step samples the dynamic window, rolls every sample out, hands a
+:class:`~groundnav.control.critics.CriticContext` to every critic's ``prepare``, scores hard
+critics first (relaxing the relaxable ones when nothing is admissible), then the others, sums the
+weighted scores, takes the argmin, lets the selectors revise it and debriefs every critic with the
+chosen command. The critics and selectors come from the objective's preset
+(:mod:`groundnav.control.presets`, looked up in :data:`groundnav.registry.OBJECTIVES`): the
+planner never branches on an objective's name.
+
+Built-in objectives (``DWAConfig.objective``), each documented against its source:
 
 ``"pythonrobotics"``
     A. Sakai et al., PythonRobotics ``PathPlanning/DynamicWindowApproach/
     dynamic_window_approach.py``: cost = to_goal_cost_gain * |angle between the final heading and
     the direction to the goal| + speed_cost_gain * (max_speed - v) + obstacle_cost_gain /
     (minimum clearance + footprint radius) (= 1 / min centre distance for a circle), inf on
-    collision. Same defaults (v_resolution 0.01 m/s, yaw-rate
-    resolution 0.1 deg/s, dt 0.1 s, predict_time 3 s). The "stuck" fix is kept: when the best
-    v and the current v are both below ``stuck_speed`` the robot turns in place towards
-    ``-max_delta_yaw_rate``. PythonRobotics sets that yaw rate outright; groundnav clips it to
-    the dynamic window (the most negative reachable yaw rate) so acceleration limits hold, and
-    only if that turn is admissible.
+    collision. Same defaults (v_resolution 0.01 m/s, yaw-rate resolution 0.1 deg/s, dt 0.1 s,
+    predict_time 3 s). The "stuck" fix is kept (a selector): when the best v and the current v
+    are both below ``stuck_speed`` the robot turns in place towards ``-max_delta_yaw_rate``.
+    PythonRobotics sets that yaw rate outright; groundnav clips it to the dynamic window (the
+    most negative reachable yaw rate) so acceleration limits hold, and only if that turn is
+    admissible.
 ``"fox1997"``
     D. Fox, W. Burgard, S. Thrun, "The Dynamic Window Approach to Collision Avoidance", IEEE
     Robotics & Automation Magazine 4(1):23-33, 1997: maximise alpha heading + beta dist +
@@ -22,7 +30,8 @@ Objectives (``DWAConfig.objective``), each documented against its source:
     (max_speed - v)/(max_speed - min_speed): each term is normalised by its fixed range, not by
     its spread inside the (tiny) window, which would blow up sub-milliradian differences.
     Admissibility uses the paper's dist(v, omega), the free distance along the sample's
-    curvature (:func:`free_arc_distance`), so the robot can always brake before the obstacle
+    curvature (:func:`~groundnav.control.critics.free_arc_distance`, computed in the
+    admissibility critic's ``prepare``), so the robot can always brake before the obstacle
     it is heading for; the dist term of the objective uses the minimum footprint clearance
     along the rollout (the free distance would let it graze what it drives past). Rollouts that
     collide within predict_time are rejected as for every objective. The default gains
@@ -53,56 +62,41 @@ would continue into the wall.
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 from numba import njit
 
-from groundnav.control.critics import (
-    AlignmentCritic,
-    Critic,
-    CriticContext,
-    FoxAdmissibilityCritic,
-    FoxDistanceCritic,
-    FoxHeadingCritic,
-    FoxVelocityCritic,
-    GoalDistanceCritic,
-    GoalFrontCritic,
-    ObstacleCritic,
-    OccDistCritic,
-    OscillationCritic,
-    OscillationState,
-    PathDistanceCritic,
-    SpeedCritic,
-    ToGoalHeadingCritic,
+from groundnav.control.config import (
+    FLAT_NAMES,
+    DWAConfig,
+    FoxGains,
+    PythonRoboticsGains,
+    RosGains,
+    WindowSettings,
 )
+from groundnav.control.critics import Critic, CriticContext, Selector, free_arc_distance
 from groundnav.control.obstacles import as_obstacles, trajectory_clearance
+from groundnav.control.presets import make_preset
 from groundnav.control.window import dynamic_window, n_steps, rollout, sample_window
 from groundnav.errors import ConfigError
-from groundnav.geometry import Pose, Twist, require_finite, require_positive
-from groundnav.robot import KinematicLimits, RobotModel
+from groundnav.geometry import Pose, Twist
 from groundnav.scenarios.scenario import Scenario
 
-OBJECTIVES = ("pythonrobotics", "fox1997", "ros")
-MAX_SAMPLES = 1_000_000
-#: Largest (samples x steps) rollout per control step: beyond it one step takes seconds.
-MAX_ROLLOUT_POSES = 5_000_000
-
-_POSITIVE = (
-    "max_speed", "max_yaw_rate", "max_accel", "max_delta_yaw_rate", "v_resolution",
-    "yaw_rate_resolution", "dt", "predict_time", "robot_radius", "robot_length", "robot_width",
-    "stuck_speed", "obstacle_range", "distance_cap", "cost_scaling_factor",
-)
-_NON_NEGATIVE = (
-    "to_goal_cost_gain", "speed_cost_gain", "obstacle_cost_gain", "heading_gain",
-    "distance_gain", "velocity_gain", "path_distance_bias", "goal_distance_bias",
-    "occdist_scale", "forward_point_distance", "oscillation_reset_dist",
-    "oscillation_reset_angle", "inflation_clearance", "safety_margin", "goal_radius",
-)
+__all__ = [
+    "DWAConfig",
+    "DWAPlanner",
+    "Evaluation",
+    "FoxGains",
+    "PythonRoboticsGains",
+    "RosGains",
+    "WindowSettings",
+    "arrive_speed",
+    "dwa_config",
+    "free_arc_distance",
+    "from_scenario",
+]
 
 
 @njit(cache=True)
@@ -127,45 +121,6 @@ def _add_weighted(cost, score, weight):  # pragma: no cover - compiled
         cost[i] += np.inf if math.isinf(score[i]) else weight * score[i]
 
 
-def free_arc_distance(
-    pose: np.ndarray,
-    samples: np.ndarray,
-    obstacles: Any,
-    robot: RobotModel,
-    cap: float,
-    margin: float = 0.0,
-    max_range: float = math.inf,
-) -> np.ndarray:
-    """Fox et al.'s dist(v, omega) for every (K, 2) sample: how far (m) the footprint can move
-    along the sample's circular arc (curvature omega / v, backwards for v < 0) before its
-    clearance drops to ``margin``, capped at ``cap``.
-
-    The arc is sampled every footprint_radius / 4 m (the spacing the simulator checks at), the
-    distance is that of the last free sample (conservative). A pure rotation (v = 0) does not
-    translate: its distance is ``cap`` (the rollout check still rejects a turning rectangle that
-    would hit something).
-    """
-    ds = max(robot.footprint_radius / 4.0, 1e-3)
-    m = max(int(math.ceil(cap / ds)), 1)
-    s = ds * np.arange(1, m + 1)[None, :]  # (1, M) arc length
-    v, w = samples[:, 0:1], samples[:, 1:2]
-    sign = np.where(v < 0, -1.0, 1.0)
-    kappa = np.where(np.abs(v) > 1e-12, w / np.where(np.abs(v) > 1e-12, np.abs(v), 1.0), 0.0)
-    x0, y0, th0 = pose[0], pose[1], pose[2]
-    phi = kappa * s  # heading change along the arc (per unit of forward travel)
-    straight = np.abs(kappa) < 1e-9
-    safe_k = np.where(straight, 1.0, kappa)
-    dx = np.where(straight, s * np.cos(th0), (np.sin(th0 + phi) - np.sin(th0)) / safe_k)
-    dy = np.where(straight, s * np.sin(th0), -(np.cos(th0 + phi) - np.cos(th0)) / safe_k)
-    th = th0 + sign * phi
-    poses = np.stack([x0 + sign * dx, y0 + sign * dy, th], axis=-1)  # (K, M, 3)
-    clear = obstacles.clearance(poses.reshape(-1, 3), robot, max_range).reshape(len(samples), m)
-    hit = clear <= margin
-    first = np.where(hit.any(axis=1), hit.argmax(axis=1), m)  # index of first colliding sample
-    dist = np.minimum(first * ds, cap)
-    return np.where(np.abs(samples[:, 0]) > 1e-12, dist, cap)
-
-
 def arrive_speed(
     pose: np.ndarray, goal: np.ndarray, max_speed: float, max_accel: float, max_yaw_rate: float
 ) -> float:
@@ -174,6 +129,26 @@ def arrive_speed(
     Two limits: braking, sqrt(2 max_accel d); and turning: the circle through the goal tangent
     to the current heading has radius R = d / (2 |sin(bearing error)|), and a robot faster than
     max_yaw_rate * R cannot turn tightly enough to pass through the goal, so it would orbit it.
+
+    Parameters
+    ----------
+    pose : ndarray, shape (3,)
+        Robot pose (x m, y m, yaw rad).
+    goal : ndarray, shape (2,)
+        Goal (m).
+    max_speed, max_accel, max_yaw_rate : float
+        Limits (m/s, m/s^2, rad/s).
+
+    Returns
+    -------
+    float
+        The speed (m/s), at most ``max_speed``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> round(arrive_speed(np.zeros(3), np.array([2.0, 0.0]), 1.0, 0.2, 0.7), 4)  # sqrt(0.8)
+    0.8944
     """
     dx, dy = goal[0] - pose[0], goal[1] - pose[1]
     d = math.hypot(dx, dy)
@@ -185,155 +160,32 @@ def arrive_speed(
 
 
 @dataclass(frozen=True)
-class DWAConfig:
-    """DWA parameters (SI units); defaults are PythonRobotics', Fox 1997's and ROS's."""
-
-    max_speed: float = 1.0
-    min_speed: float = -0.5
-    max_yaw_rate: float = math.radians(40.0)
-    max_accel: float = 0.2
-    max_delta_yaw_rate: float = math.radians(40.0)
-    v_resolution: float = 0.01
-    yaw_rate_resolution: float = math.radians(0.1)
-    dt: float = 0.1
-    predict_time: float = 3.0
-    to_goal_cost_gain: float = 0.15
-    speed_cost_gain: float = 1.0
-    obstacle_cost_gain: float = 1.0
-    robot_type: str = "circle"
-    robot_radius: float = 1.0
-    robot_length: float = 1.2
-    robot_width: float = 0.5
-    objective: str = "pythonrobotics"
-    stuck_speed: float = 0.001
-    goal_radius: float = 0.0
-    safety_margin: float = 0.0
-    obstacle_range: float = 5.0
-    heading_gain: float = 0.15
-    distance_gain: float = 0.2
-    velocity_gain: float = 1.0
-    distance_cap: float = 3.0
-    brake_decel: float | None = None
-    brake_yaw_decel: float | None = None
-    path_distance_bias: float = 32.0
-    goal_distance_bias: float = 24.0
-    occdist_scale: float = 0.01
-    forward_point_distance: float = 0.325
-    oscillation_reset_dist: float = 0.05
-    oscillation_reset_angle: float = 0.2
-    cost_scaling_factor: float = 10.0
-    inflation_clearance: float = 0.55
-
-    def __post_init__(self) -> None:
-        for name in _POSITIVE:
-            object.__setattr__(self, name, require_positive(name, getattr(self, name)))
-        for name in _NON_NEGATIVE:
-            object.__setattr__(
-                self, name, require_positive(name, getattr(self, name), allow_zero=True)
-            )
-        object.__setattr__(self, "min_speed", require_finite("min_speed", self.min_speed))
-        for name in ("brake_decel", "brake_yaw_decel"):
-            if getattr(self, name) is not None:
-                object.__setattr__(self, name, require_positive(name, getattr(self, name)))
-        if self.min_speed > self.max_speed:
-            raise ConfigError(
-                f"min_speed must be <= max_speed ({self.max_speed!r}), got {self.min_speed!r}"
-            )
-        if self.robot_type not in ("circle", "rectangle"):
-            raise ConfigError(
-                f"robot_type must be 'circle' or 'rectangle', got {self.robot_type!r}"
-            )
-        if self.objective not in OBJECTIVES:
-            raise ConfigError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
-        if self.predict_time < self.dt:
-            raise ConfigError(
-                f"predict_time must be >= dt ({self.dt!r}), got {self.predict_time!r}"
-            )
-        v_span = 2.0 * self.max_accel * self.dt
-        w_span = 2.0 * self.max_delta_yaw_rate * self.dt
-        if self.v_resolution > v_span:
-            raise ConfigError(
-                f"v_resolution must be <= 2*max_accel*dt = {v_span:g} so the dynamic window "
-                f"holds a sample per step, got {self.v_resolution!r}"
-            )
-        if self.yaw_rate_resolution > w_span:
-            raise ConfigError(
-                f"yaw_rate_resolution must be <= 2*max_delta_yaw_rate*dt = {w_span:g} so the "
-                f"dynamic window holds a sample per step, got {self.yaw_rate_resolution!r}"
-            )
-        k = (v_span / self.v_resolution + 2) * (w_span / self.yaw_rate_resolution + 2)
-        if k > MAX_SAMPLES:
-            raise ConfigError(
-                f"v_resolution={self.v_resolution!r} and yaw_rate_resolution="
-                f"{self.yaw_rate_resolution!r} give ~{int(k):,} samples; at most "
-                f"{MAX_SAMPLES:,} are allowed"
-            )
-        steps = math.ceil(self.predict_time / self.dt - 1e-9)
-        if k * steps > MAX_ROLLOUT_POSES:
-            raise ConfigError(
-                f"predict_time={self.predict_time!r} s at dt={self.dt!r} s ({steps:,} steps) "
-                f"with ~{int(k):,} samples rolls out ~{int(k * steps):,} poses per control step; "
-                f"at most {MAX_ROLLOUT_POSES:,} are allowed (shorten predict_time or coarsen "
-                "the resolutions)"
-            )
-        RobotModel(self.limits(), self.robot_type, self.robot_radius, self.robot_length,
-                   self.robot_width)
-
-    @classmethod
-    def from_dict(cls, values: Mapping[str, Any]) -> DWAConfig:
-        """Config from a mapping; unknown keys raise ConfigError naming them."""
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(values) - names)
-        if unknown:
-            raise ConfigError(f"unknown DWAConfig field(s) {unknown}; valid: {sorted(names)}")
-        return cls(**dict(values))
-
-    def replace(self, **changes: Any) -> DWAConfig:
-        """Copy with some fields changed (validated again)."""
-        return DWAConfig.from_dict({**dataclasses.asdict(self), **changes})
-
-    def limits(self) -> KinematicLimits:
-        return KinematicLimits(self.max_speed, self.min_speed, self.max_yaw_rate,
-                               self.max_accel, self.max_delta_yaw_rate)
-
-    def robot(self) -> RobotModel:
-        """The RobotModel these parameters describe."""
-        return RobotModel(self.limits(), self.robot_type, self.robot_radius, self.robot_length,
-                          self.robot_width)
-
-    def critics(self) -> list[Critic]:
-        """The critic set of ``objective`` with this config's weights."""
-        m = self.safety_margin
-        if self.objective == "pythonrobotics":
-            return [
-                ToGoalHeadingCritic(self.to_goal_cost_gain, self.goal_radius),
-                SpeedCritic(self.speed_cost_gain),
-                ObstacleCritic(self.obstacle_cost_gain, m, self.robot().footprint_radius),
-            ]
-        if self.objective == "fox1997":
-            vb = self.max_accel if self.brake_decel is None else self.brake_decel
-            wb = self.max_delta_yaw_rate if self.brake_yaw_decel is None else self.brake_yaw_decel
-            return [
-                FoxAdmissibilityCritic(vb, wb, m),
-                FoxHeadingCritic(self.heading_gain, self.goal_radius),
-                FoxDistanceCritic(self.distance_gain, self.distance_cap),
-                FoxVelocityCritic(self.velocity_gain, self.min_speed),
-            ]
-        fpd = self.forward_point_distance
-        return [
-            OccDistCritic(self.occdist_scale, self.cost_scaling_factor,
-                          self.inflation_clearance, m),
-            OscillationCritic(),
-            PathDistanceCritic(self.path_distance_bias),
-            GoalDistanceCritic(self.goal_distance_bias),
-            AlignmentCritic(self.path_distance_bias, fpd),
-            GoalFrontCritic(self.goal_distance_bias, fpd),
-        ]
-
-
-@dataclass(frozen=True)
 class Evaluation:
-    """Why the planner chose what it chose: every sample, trajectory and score."""
+    """Why the planner chose what it chose: every sample, trajectory and score.
+
+    Attributes
+    ----------
+    samples : ndarray, shape (K, 2)
+        The sampled commands (v m/s, omega rad/s).
+    trajectories : ndarray, shape (K, T, 3)
+        Their rollouts (x m, y m, yaw rad).
+    scores : dict of str to ndarray
+        Each critic's unweighted (K,) score, by critic name.
+    cost : ndarray, shape (K,)
+        The weighted sum (inf inadmissible).
+    admissible : ndarray of bool, shape (K,)
+        Finite cost.
+    min_clearance : ndarray, shape (K,)
+        Minimum footprint clearance along each rollout (m).
+    chosen : int
+        Index of the chosen sample.
+    window : tuple of float
+        (v_lo, v_hi, omega_lo, omega_hi) of the dynamic window.
+    stopped : bool
+        True when nothing was admissible and the planner brakes.
+    reason : str
+        Why the chosen sample won.
+    """
 
     samples: np.ndarray
     trajectories: np.ndarray
@@ -346,33 +198,61 @@ class Evaluation:
     stopped: bool = False
     reason: str = "best admissible trajectory"
 
-    @property
-    def command(self) -> Twist:
-        v, w = self.samples[self.chosen]
-        return Twist(float(v), float(w))
-
-    @property
-    def best_trajectory(self) -> np.ndarray:
-        return self.trajectories[self.chosen]
-
 
 @dataclass
 class DWAPlanner:
-    """Local planner. ``command`` is pure except for the ROS oscillation flags (``reset``)."""
+    """The Dynamic Window Approach local planner (a :class:`~groundnav.control.LocalPlanner`).
+
+    The critics and selectors are built once from the objective's preset
+    (``OBJECTIVES.get(config.objective)(config)``); ``command`` is pure except for the
+    critics' memory (the ROS oscillation flags), which ``reset`` clears.
+
+    Parameters
+    ----------
+    config : DWAConfig
+        Robot model, window settings, objective and gains.
+
+    Attributes
+    ----------
+    robot : RobotModel
+        ``config.robot_model``.
+    critics : tuple of Critic
+        The preset's critics, in scoring order.
+    selectors : tuple of Selector
+        The preset's selectors.
+
+    Raises
+    ------
+    ConfigError
+        When ``config`` is not a DWAConfig or the objective's factory returns no valid preset.
+
+    Examples
+    --------
+    >>> import groundnav as gn
+    >>> planner = gn.DWAPlanner(gn.DWAConfig(v_resolution=0.02, yaw_rate_resolution=0.02))
+    >>> [c.name for c in planner.critics], [s.name for s in planner.selectors]
+    (['to_goal', 'speed', 'obstacle'], ['stuck_turn'])
+    >>> twist, ev = planner.command(gn.Pose(0, 0, 0), gn.Twist(0.5, 0.0), (5.0, 0.0),
+    ...                             [[2.0, 3.0]])
+    >>> ev.trajectories.shape, round(twist.v, 2), ev.reason
+    ((24, 30, 3), 0.52, 'best admissible trajectory')
+    """
 
     config: DWAConfig = field(default_factory=DWAConfig)
 
     def __post_init__(self) -> None:
         if not isinstance(self.config, DWAConfig):
             raise ConfigError(f"config must be a DWAConfig, got {type(self.config).__name__}")
-        self.robot = self.config.robot()
-        self._critics = self.config.critics()
-        self._steps = n_steps(self.config.predict_time, self.config.dt)
-        self._oscillation = OscillationState()
+        preset = make_preset(self.config)
+        self.robot = self.config.robot_model
+        self.critics: tuple[Critic, ...] = tuple(preset.critics)
+        self.selectors: tuple[Selector, ...] = tuple(preset.selectors)
+        self._steps = n_steps(self.config.window.predict_time, self.config.window.dt)
 
     def reset(self) -> None:
-        """Forget state kept between calls (oscillation flags)."""
-        self._oscillation = OscillationState()
+        """Forget state kept between calls: every critic's ``reset()``."""
+        for c in self.critics:
+            c.reset()
 
     def command(
         self,
@@ -386,11 +266,37 @@ class DWAPlanner:
     ) -> tuple[Twist, Evaluation]:
         """Best velocity command inside the dynamic window and the evaluation behind it.
 
-        ``stop_at_goal`` (for the final goal, where the run ends): clearance is judged only up
-        to the first predicted pose within ``goal_radius`` of the goal, so a goal close to a
-        wall is not rejected because the rollout would carry on into the wall after arriving.
+        Parameters
+        ----------
+        pose : Pose
+            Current pose.
+        twist : Twist
+            Current velocity (the window is centred on it).
+        goal : (x, y)
+            The (sub-)goal (m).
+        obstacles : PointObstacles, GridObstacles, OccupancyGrid or (N, 2) points
+            What the robot knows (converted with
+            :func:`~groundnav.control.obstacles.as_obstacles`).
+        path : ndarray, shape (N, 2), optional
+            The rest of the global path (m), for path-following critics.
+        stop_at_goal : bool
+            For the final goal, where the run ends: clearance is judged only up to the first
+            predicted pose within ``goal_radius`` of the goal (so a goal close to a wall is not
+            rejected because the rollout would carry on into the wall after arriving), and the
+            "arrive" speed (:func:`arrive_speed`) is preferred.
+
+        Returns
+        -------
+        (Twist, Evaluation)
+            The command and why it was chosen. With nothing admissible the command is the
+            strongest deceleration with the most clearance and ``evaluation.stopped`` is True.
+
+        Raises
+        ------
+        ConfigError
+            When the goal or the path is not finite.
         """
-        cfg = self.config
+        win, lim = self.config.window, self.robot.limits
         obs = as_obstacles(obstacles)
         g = np.asarray(goal, dtype=float).reshape(-1)[:2]
         if g.shape != (2,) or not (math.isfinite(g[0]) and math.isfinite(g[1])):
@@ -399,45 +305,22 @@ class DWAPlanner:
         if p is not None and not np.all(np.isfinite(p)):
             raise ConfigError("path must contain finite (x, y) points")
         state = pose.as_array()
-        window = dynamic_window(self.robot.limits, twist.v, twist.omega, cfg.dt)
-        samples = sample_window(window, cfg.v_resolution, cfg.yaw_rate_resolution)
-        traj = rollout(state, samples, cfg.dt, self._steps)
+        window = dynamic_window(lim, twist.v, twist.omega, win.dt)
+        samples = sample_window(window, win.v_resolution, win.yaw_rate_resolution)
+        traj = rollout(state, samples, win.dt, self._steps)
         steps = None
-        if stop_at_goal and cfg.goal_radius > 0:
-            steps = _arrival_steps(traj, float(g[0]), float(g[1]), cfg.goal_radius**2)
-        min_clear = trajectory_clearance(obs, traj, self.robot, cfg.obstacle_range, steps)
-        k = len(samples)
+        if stop_at_goal and win.goal_radius > 0:
+            steps = _arrival_steps(traj, float(g[0]), float(g[1]), win.goal_radius**2)
+        min_clear = trajectory_clearance(obs, traj, self.robot, win.obstacle_range, steps)
         target = None
         if stop_at_goal:
-            target = arrive_speed(state, g, cfg.max_speed, cfg.max_accel, cfg.max_yaw_rate)
-
-        free = None
-        if cfg.objective == "fox1997":
-            free = free_arc_distance(state, samples, obs, self.robot, cfg.distance_cap,
-                                     cfg.safety_margin, cfg.obstacle_range)
-        ctx = CriticContext(state, g, samples, min_clear, cfg.max_speed, p,
-                            oscillation=self._oscillation, target_speed=target,
-                            free_distance=free)
-
-        scores: dict[str, np.ndarray] = {}
-        for c in self._critics:
-            if c.hard:
-                scores[c.name] = c.score(traj, ctx)
-        feasible = np.ones(k, dtype=bool)
-        for s in scores.values():
-            feasible &= np.isfinite(s)
-        if not feasible.any() and "oscillation" in scores:
-            self._oscillation = OscillationState()
-            ctx.oscillation = self._oscillation
-            scores["oscillation"] = np.zeros(k)
-            feasible = np.all([np.isfinite(s) for s in scores.values()], axis=0)
-        ctx.feasible = feasible
-        for c in self._critics:
-            if not c.hard:
-                scores[c.name] = c.score(traj, ctx)
-
-        cost = np.zeros(k)
-        for c in self._critics:
+            target = arrive_speed(state, g, lim.max_speed, lim.max_accel, lim.max_yaw_rate)
+        ctx = CriticContext(state, g, samples, min_clear, twist=twist, robot=self.robot,
+                            obstacles=obs, obstacle_range=win.obstacle_range, path=p,
+                            target_speed=target)
+        scores = self._score(ctx, traj)
+        cost = np.zeros(len(samples))
+        for c in self.critics:
             _add_weighted(cost, scores[c.name], float(c.weight))
         admissible = np.isfinite(cost)
 
@@ -445,48 +328,78 @@ class DWAPlanner:
         reason = "best admissible trajectory"
         if admissible.any():
             chosen = int(np.argmin(cost))
-            if cfg.objective == "pythonrobotics":
-                chosen, reason = self._stuck_fix(samples, admissible, chosen, twist, reason)
+            for s in self.selectors:
+                revised = s.select(ctx, cost, chosen)
+                if revised is not None:
+                    chosen, reason = revised
         else:
             stopped = True
-            # strongest deceleration of both v and omega: the sample from which the robot stops
-            # soonest (a fast turn in place sweeps a rectangle's corners into obstacles too)
-            stop_time = np.maximum(np.abs(samples[:, 0]) / cfg.max_accel,
-                                   np.abs(samples[:, 1]) / cfg.max_delta_yaw_rate)
-            slowest = np.flatnonzero(stop_time <= stop_time.min() + 1e-9)
-            chosen = int(slowest[np.argmax(min_clear[slowest])])
+            chosen = self._safest_stop(samples, min_clear)
             reason = (
                 "no admissible trajectory: commanding the strongest deceleration "
                 f"(v={samples[chosen, 0]:.3g} m/s, omega={samples[chosen, 1]:.3g} rad/s) with "
                 f"the most clearance ({min_clear[chosen]:.3g} m)"
             )
         v, w = samples[chosen]
-        if cfg.objective == "ros":
-            self._oscillation.update(state, float(v), float(w), cfg.oscillation_reset_dist,
-                                     cfg.oscillation_reset_angle)
+        cmd = Twist(float(v), float(w))
+        for c in self.critics:
+            c.debrief(cmd)
         evaluation = Evaluation(samples, traj, scores, cost, admissible, min_clear, chosen,
                                 window, stopped, reason)
-        return Twist(float(v), float(w)), evaluation
+        return cmd, evaluation
 
-    def _stuck_fix(
-        self, samples: np.ndarray, admissible: np.ndarray, chosen: int, twist: Twist, reason: str
-    ) -> tuple[int, str]:
-        """PythonRobotics: if best v and current v are ~0, turn in place (clockwise)."""
-        eps = self.config.stuck_speed
-        v_best = samples[chosen, 0]
-        if abs(v_best) >= eps or abs(twist.v) >= eps:
-            return chosen, reason
-        same_v = np.flatnonzero(np.abs(samples[:, 0] - v_best) <= 1e-12)
-        target = -self.config.max_delta_yaw_rate
-        turn = same_v[np.argmin(np.abs(samples[same_v, 1] - target))]
-        if admissible[turn]:
-            return int(turn), "stuck (v ~ 0): turning in place clockwise"
-        return chosen, reason
+    def _score(self, ctx: CriticContext, traj: np.ndarray) -> dict[str, np.ndarray]:
+        """Every critic's (K,) score: prepare all, hard critics first; when nothing passes
+        them, reset, prepare and score the relaxable ones again; then the others."""
+        for c in self.critics:
+            c.prepare(ctx)
+        hard = [c for c in self.critics if c.hard]
+        scores = {c.name: c.score(traj) for c in hard}
+        feasible = np.ones(len(ctx.samples), dtype=bool)
+        for s in scores.values():
+            feasible &= np.isfinite(s)
+        relaxable = [c for c in hard if c.relaxable]
+        if not feasible.any() and relaxable:
+            for c in relaxable:
+                c.reset()
+                c.prepare(ctx)
+                scores[c.name] = c.score(traj)
+        for c in self.critics:
+            if not c.hard:
+                scores[c.name] = c.score(traj)
+        return scores
+
+    def _safest_stop(self, samples: np.ndarray, min_clear: np.ndarray) -> int:
+        """The strongest deceleration of both v and omega (the sample from which the robot
+        stops soonest: a fast turn in place sweeps a rectangle's corners into obstacles too),
+        with the most clearance among ties."""
+        lim = self.robot.limits
+        stop_time = np.maximum(np.abs(samples[:, 0]) / lim.max_accel,
+                               np.abs(samples[:, 1]) / lim.max_delta_yaw_rate)
+        slowest = np.flatnonzero(stop_time <= stop_time.min() + 1e-9)
+        return int(slowest[np.argmax(min_clear[slowest])])
 
 
 def dwa_config(scenario: Scenario) -> DWAConfig:
-    """The DWA configuration a scenario describes (limits from ``robot``, the rest from
-    ``local_planner``; ``local_planner.params`` passes further DWAConfig fields)."""
+    """The DWA configuration a scenario describes.
+
+    Limits and footprint come from ``robot``, the window settings and the classic gains from
+    ``local_planner``, ``goal_radius`` from the navigation tolerances; ``local_planner.params``
+    passes further flat DWAConfig names (:data:`~groundnav.control.config.FLAT_NAMES`, e.g.
+    ``safety_margin``, ``heading_gain``, ``path_distance_bias``).
+
+    Raises
+    ------
+    ConfigError
+        When ``params`` has a key that is not a flat DWAConfig name, or a value is invalid.
+
+    Examples
+    --------
+    >>> import groundnav as gn
+    >>> cfg = dwa_config(gn.get_scenario("dwa-field"))
+    >>> cfg.objective, cfg.window.predict_time, cfg.robot_model.radius
+    ('pythonrobotics', 3.0, 1.0)
+    """
     r, lp = scenario.robot, scenario.local_planner
     kwargs = dict(
         max_speed=r.max_speed,
@@ -509,16 +422,23 @@ def dwa_config(scenario: Scenario) -> DWAConfig:
         # a trajectory through the (sub-)goal counts as aiming at it (see critics._heading_cost)
         goal_radius=min(scenario.navigation.subgoal_tolerance, scenario.navigation.goal_tolerance),
     )
-    unknown = sorted(set(lp.params) - set(DWAConfig.__dataclass_fields__))
+    unknown = sorted(set(lp.params) - set(FLAT_NAMES))
     if unknown:
         raise ConfigError(
             f"local_planner.params has unknown key(s) {unknown}; valid keys are the DWAConfig "
-            f"fields: {sorted(DWAConfig.__dataclass_fields__)}"
+            f"fields: {sorted(FLAT_NAMES)}"
         )
     kwargs.update(lp.params)
     return DWAConfig(**kwargs)
 
 
 def from_scenario(scenario: Scenario) -> DWAPlanner:
-    """The DWA local planner a scenario describes (the ``"dwa"`` controller factory)."""
+    """The DWA local planner a scenario describes (the ``"dwa"`` controller factory).
+
+    Examples
+    --------
+    >>> import groundnav as gn
+    >>> from_scenario(gn.get_scenario("dwa-field")).config.objective
+    'pythonrobotics'
+    """
     return DWAPlanner(dwa_config(scenario))

@@ -1,0 +1,181 @@
+"""Objectives as presets: each built-in objective is a factory of critics (with their gains)
+and selectors, registered by name in :data:`groundnav.registry.OBJECTIVES`.
+
+A factory takes the :class:`~groundnav.control.config.DWAConfig` and returns either a
+:class:`Preset` or a plain sequence of critics; :class:`~groundnav.control.dwa.DWAPlanner`
+calls it once per planner (critics keep per-run memory, so every planner gets its own).
+Users add objectives with :func:`register_objective`.
+
+``"pythonrobotics"``
+    A. Sakai et al., PythonRobotics ``PathPlanning/DynamicWindowApproach/
+    dynamic_window_approach.py``: to_goal_cost_gain * final heading error + speed_cost_gain *
+    (max_speed - v) + obstacle_cost_gain / (clearance + footprint radius) (= 1 / centre
+    distance for a circle), inf on collision; the stuck fix as a selector.
+``"fox1997"``
+    D. Fox, W. Burgard, S. Thrun, "The Dynamic Window Approach to Collision Avoidance", IEEE
+    Robotics & Automation Magazine 4(1):23-33, 1997: admissible velocities (a hard critic) and
+    heading + dist + velocity terms normalised by their fixed ranges.
+``"ros"``
+    ROS ``dwa_local_planner`` (wiki.ros.org/dwa_local_planner): occdist_scale * obstacle cost,
+    oscillation suppression (hard, relaxable), path_distance_bias * path distance,
+    goal_distance_bias * goal distance, and the forward-point alignment and goal-front terms
+    (weighted by the path and goal biases).
+
+Examples
+--------
+>>> from groundnav.control.config import DWAConfig
+>>> preset = fox1997(DWAConfig(objective="fox1997"))
+>>> [(c.name, c.weight) for c in preset.critics]  # doctest: +NORMALIZE_WHITESPACE
+[('fox_admissible', 1.0), ('fox_heading', 0.15), ('fox_distance', 0.2),
+ ('fox_velocity', 1.0)]
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from groundnav.control.config import DWAConfig
+from groundnav.control.critics import (
+    AlignmentCritic,
+    Critic,
+    FoxAdmissibilityCritic,
+    FoxDistanceCritic,
+    FoxHeadingCritic,
+    FoxVelocityCritic,
+    GoalDistanceCritic,
+    GoalFrontCritic,
+    ObstacleCritic,
+    OccDistCritic,
+    OscillationCritic,
+    PathDistanceCritic,
+    Selector,
+    SpeedCritic,
+    StuckTurnSelector,
+    ToGoalHeadingCritic,
+)
+from groundnav.errors import ConfigError
+from groundnav.registry import OBJECTIVES
+
+
+@dataclass(frozen=True)
+class Preset:
+    """An objective: the critics whose weighted sum is minimised, then the selectors.
+
+    Parameters
+    ----------
+    critics : tuple of Critic
+        Scored in order (hard critics first in effect); names must be unique.
+    selectors : tuple of Selector
+        Applied in order to the argmin.
+    """
+
+    critics: tuple[Critic, ...]
+    selectors: tuple[Selector, ...] = ()
+
+
+def pythonrobotics(config: DWAConfig) -> Preset:
+    """PythonRobotics' objective: heading, speed, obstacle critics and the stuck fix."""
+    g, w = config.pythonrobotics, config.window
+    return Preset(
+        (
+            ToGoalHeadingCritic(g.to_goal_cost_gain, w.goal_radius),
+            SpeedCritic(g.speed_cost_gain),
+            ObstacleCritic(g.obstacle_cost_gain, w.safety_margin,
+                           config.robot_model.footprint_radius),
+        ),
+        (StuckTurnSelector(g.stuck_speed),),
+    )
+
+
+def fox1997(config: DWAConfig) -> Preset:
+    """Fox et al. 1997: admissibility (brakes default to the acceleration limits) and the
+    normalised heading, dist and velocity terms."""
+    g, w, lim = config.fox1997, config.window, config.robot_model.limits
+    vb = lim.max_accel if g.brake_decel is None else g.brake_decel
+    wb = lim.max_delta_yaw_rate if g.brake_yaw_decel is None else g.brake_yaw_decel
+    return Preset((
+        FoxAdmissibilityCritic(vb, wb, w.safety_margin, g.distance_cap),
+        FoxHeadingCritic(g.heading_gain, w.goal_radius),
+        FoxDistanceCritic(g.distance_gain, g.distance_cap),
+        FoxVelocityCritic(g.velocity_gain),
+    ))
+
+
+def ros(config: DWAConfig) -> Preset:
+    """ROS dwa_local_planner: obstacle, oscillation, path, goal, alignment, goal-front."""
+    g, w = config.ros, config.window
+    fpd = g.forward_point_distance
+    return Preset((
+        OccDistCritic(g.occdist_scale, g.cost_scaling_factor, g.inflation_clearance,
+                      w.safety_margin),
+        OscillationCritic(g.oscillation_reset_dist, g.oscillation_reset_angle),
+        PathDistanceCritic(g.path_distance_bias),
+        GoalDistanceCritic(g.goal_distance_bias),
+        AlignmentCritic(g.path_distance_bias, fpd),
+        GoalFrontCritic(g.goal_distance_bias, fpd),
+    ))
+
+
+def register_objective(name: str, factory: Callable[[DWAConfig], Preset | Sequence[Critic]],
+                       *, replace: bool = False) -> None:
+    """Make ``objective=NAME`` (in a DWAConfig or a scenario) use ``factory(config)``.
+
+    Parameters
+    ----------
+    name : str
+        The objective name.
+    factory : callable
+        ``factory(config) -> Preset`` or a sequence of critics; called once per planner, so
+        it must return new critic objects each time.
+    replace : bool
+        Allow replacing an existing name.
+
+    Raises
+    ------
+    ConfigError
+        When the name is taken (without ``replace``), empty, or the factory is not callable.
+
+    Examples
+    --------
+    >>> from groundnav.control.config import DWAConfig
+    >>> from groundnav.control.critics import GoalDistanceCritic, ObstacleCritic
+    >>> register_objective("greedy", lambda cfg: [ObstacleCritic(1.0, 0.1),
+    ...                                           GoalDistanceCritic(5.0)])
+    >>> [c.name for c in make_preset(DWAConfig(objective="greedy")).critics]
+    ['obstacle', 'goal_distance']
+    >>> OBJECTIVES.unregister("greedy")
+    """
+    OBJECTIVES.register(name, factory, replace=replace)
+
+
+def make_preset(config: DWAConfig) -> Preset:
+    """The preset of ``config.objective`` (its registered factory applied to ``config``).
+
+    Raises
+    ------
+    ConfigError
+        When the objective is unknown, or its factory returns something that is not a Preset
+        or a sequence of critics, or two critics share a name.
+    """
+    name = config.objective
+    out: Any = OBJECTIVES.get(name)(config)
+    if not isinstance(out, Preset):
+        if not isinstance(out, Sequence):
+            raise ConfigError(f"objective {name!r}: the factory must return a Preset or a list "
+                              f"of critics, got {type(out).__name__}")
+        out = Preset(tuple(out))
+    for c in out.critics:
+        if not isinstance(c, Critic):
+            raise ConfigError(f"objective {name!r}: {c!r} is not a Critic (it needs name, "
+                              "weight, hard, relaxable, prepare, score, debrief and reset)")
+    for s in out.selectors:
+        if not isinstance(s, Selector):
+            raise ConfigError(f"objective {name!r}: {s!r} is not a Selector (it needs name "
+                              "and select)")
+    names = [c.name for c in out.critics]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise ConfigError(f"objective {name!r}: critic names must be unique, repeated: {dup}")
+    return out
