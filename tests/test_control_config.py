@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import ast
+import copy
 import dataclasses
 import inspect
 import math
+import pickle
 import textwrap
 
 import pytest
@@ -69,6 +71,11 @@ def test_flat_keywords_override_fields_of_a_given_part():
     assert cfg.robot_model == RobotModel(KinematicLimits(max_accel=0.5), radius=0.3)
     assert cfg.replace(robot_radius=0.4).robot_model.radius == 0.4
     assert cfg.replace(window=WindowSettings()).window.dt == 0.1
+
+
+def test_config_pickles_and_copies():
+    cfg = DWAConfig(objective="ros", robot_radius=0.3, safety_margin=0.02)
+    assert pickle.loads(pickle.dumps(cfg)) == cfg and copy.deepcopy(cfg) == cfg
 
 
 def test_config_is_read_only():

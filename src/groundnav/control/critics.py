@@ -120,7 +120,8 @@ class BaseCritic:
     """Default lifecycle: ``prepare`` keeps the context, ``debrief`` and ``reset`` do nothing.
 
     Subclasses implement ``score(trajectories)`` and read the step's data from
-    :attr:`context`.
+    :attr:`context`; they hold state, so they must not be frozen dataclasses. ``hard`` and
+    ``relaxable`` are class attributes (False here).
     """
 
     hard: ClassVar[bool] = False
@@ -175,8 +176,16 @@ def _heading_cost(trajectories: np.ndarray, goal: np.ndarray, reach_radius: floa
 @dataclass
 class ToGoalHeadingCritic(BaseCritic):
     """PythonRobotics ``calc_to_goal_cost``: |angle| (rad) between the final heading and the
-    direction to the goal; 0 for trajectories passing within ``reach_radius`` (m) of the goal
-    (0 keeps the original).
+    direction to the goal.
+
+    Parameters
+    ----------
+    weight : float
+        Gain (cost per rad).
+    reach_radius : float
+        Trajectories passing within this of the goal score 0 (m); 0 keeps the original.
+    name : str
+        Key of the score in the evaluation.
 
     Examples
     --------
@@ -205,6 +214,13 @@ class SpeedCritic(BaseCritic):
     speed ``context.target_speed`` (the fastest speed from which the robot can still stop at
     the goal) and the cost is ``|target - v|``; this keeps a sluggish robot from orbiting a
     goal it reaches too fast.
+
+    Parameters
+    ----------
+    weight : float
+        Gain (cost per m/s).
+    name : str
+        Key of the score in the evaluation.
     """
 
     weight: float = 1.0
@@ -220,11 +236,22 @@ class SpeedCritic(BaseCritic):
 @dataclass
 class ObstacleCritic(BaseCritic):
     """``1 / (min clearance + offset)`` (1/m) along the trajectory; inf when the clearance is
-    at most ``safety_margin`` (m).
+    at most ``safety_margin``.
 
-    With ``offset`` = robot radius (m) this is PythonRobotics' 1 / (minimum centre distance)
-    for a circular robot among points (the preset uses the footprint radius); ``offset=0``
-    gives the plain 1 / clearance, which repels much harder close to obstacles.
+    With ``offset`` = robot radius this is PythonRobotics' 1 / (minimum centre distance) for a
+    circular robot among points (the preset uses the footprint radius); ``offset=0`` gives the
+    plain 1 / clearance, which repels much harder close to obstacles.
+
+    Parameters
+    ----------
+    weight : float
+        Gain (cost per 1/m).
+    safety_margin : float
+        Clearance at or below which a trajectory is rejected (m).
+    offset : float
+        Added to the clearance before inverting (m).
+    name : str
+        Key of the score in the evaluation.
     """
 
     weight: float = 1.0
@@ -319,6 +346,15 @@ class FoxAdmissibilityCritic(BaseCritic):
         Clearance counted as touching (m).
     cap : float
         Largest free distance considered (m).
+    weight : float
+        Multiplies 0 or inf (no effect on admissible samples).
+    name : str
+        Key of the score in the evaluation.
+
+    Attributes
+    ----------
+    free_distance : ndarray, shape (K,)
+        dist(v, omega) of the last ``prepare`` (m).
 
     Examples
     --------
@@ -367,8 +403,18 @@ class FoxAdmissibilityCritic(BaseCritic):
 
 @dataclass
 class FoxHeadingCritic(BaseCritic):
-    """Fox heading term as a cost: |goal angle| / pi at the predicted final pose, in [0, 1]
-    (0 within ``reach_radius`` m of the goal, as :class:`ToGoalHeadingCritic`)."""
+    """Fox heading term as a cost: |goal angle| / pi at the predicted final pose, in [0, 1].
+
+    Parameters
+    ----------
+    weight : float
+        Gain alpha (dimensionless).
+    reach_radius : float
+        Trajectories passing within this of the goal score 0 (m), as in
+        :class:`ToGoalHeadingCritic`.
+    name : str
+        Key of the score in the evaluation.
+    """
 
     weight: float = 0.15
     reach_radius: float = 0.0
@@ -384,7 +430,17 @@ class FoxDistanceCritic(BaseCritic):
     footprint clearance (m) along the rollout arc; the cap (m) plays the paper's 'large
     constant' when nothing is near. (The paper's dist is the free distance along the
     curvature; as an objective term that lets the robot graze obstacles it moves parallel to,
-    so the clearance is used here and the free distance only for admissibility.)"""
+    so the clearance is used here and the free distance only for admissibility.)
+
+    Parameters
+    ----------
+    weight : float
+        Gain beta (dimensionless).
+    cap : float
+        Clearance at which the term reaches 0 (m).
+    name : str
+        Key of the score in the evaluation.
+    """
 
     weight: float = 0.2
     cap: float = 3.0
@@ -397,7 +453,16 @@ class FoxDistanceCritic(BaseCritic):
 
 @dataclass
 class FoxVelocityCritic(BaseCritic):
-    """Fox velocity term as a cost: ``(max_speed - v) / (max_speed - min_speed)`` in [0, 1]."""
+    """Fox velocity term as a cost: ``(max_speed - v) / (max_speed - min_speed)`` in [0, 1],
+    with the limits of ``context.robot``.
+
+    Parameters
+    ----------
+    weight : float
+        Gain gamma (dimensionless).
+    name : str
+        Key of the score in the evaluation.
+    """
 
     weight: float = 1.0
     name: str = "fox_velocity"
@@ -423,7 +488,15 @@ def _forward_points(trajectories: np.ndarray, distance: float) -> np.ndarray:
 @dataclass
 class PathDistanceCritic(BaseCritic):
     """ROS path cost: distance (m) from the trajectory endpoint to the path (the straight line
-    robot -> goal when no path is given)."""
+    robot -> goal when no path is given).
+
+    Parameters
+    ----------
+    weight : float
+        ``path_distance_bias`` (cost per m).
+    name : str
+        Key of the score in the evaluation.
+    """
 
     weight: float = 32.0
     name: str = "path_distance"
@@ -434,7 +507,15 @@ class PathDistanceCritic(BaseCritic):
 
 @dataclass
 class GoalDistanceCritic(BaseCritic):
-    """ROS goal cost: Euclidean distance (m) from the trajectory endpoint to the goal."""
+    """ROS goal cost: Euclidean distance (m) from the trajectory endpoint to the goal.
+
+    Parameters
+    ----------
+    weight : float
+        ``goal_distance_bias`` (cost per m).
+    name : str
+        Key of the score in the evaluation.
+    """
 
     weight: float = 24.0
     name: str = "goal_distance"
@@ -445,9 +526,19 @@ class GoalDistanceCritic(BaseCritic):
 
 @dataclass
 class AlignmentCritic(BaseCritic):
-    """ROS alignment cost: path distance (m) of the point ``forward_point_distance`` (m) ahead
-    of the endpoint; switched off (0) when the robot is within that distance of the goal, as
-    in ROS."""
+    """ROS alignment cost: path distance (m) of the point ``forward_point_distance`` ahead of
+    the endpoint; switched off (0) when the robot is within that distance of the goal, as in
+    ROS.
+
+    Parameters
+    ----------
+    weight : float
+        ``path_distance_bias`` (cost per m).
+    forward_point_distance : float
+        How far ahead of the endpoint the point lies (m).
+    name : str
+        Key of the score in the evaluation.
+    """
 
     weight: float = 32.0
     forward_point_distance: float = 0.325
@@ -463,8 +554,18 @@ class AlignmentCritic(BaseCritic):
 
 @dataclass
 class GoalFrontCritic(BaseCritic):
-    """ROS goal-front cost: goal distance (m) of the forward point ``forward_point_distance``
-    (m) ahead of the endpoint."""
+    """ROS goal-front cost: goal distance (m) of the point ``forward_point_distance`` ahead of
+    the endpoint.
+
+    Parameters
+    ----------
+    weight : float
+        ``goal_distance_bias`` (cost per m).
+    forward_point_distance : float
+        How far ahead of the endpoint the point lies (m).
+    name : str
+        Key of the score in the evaluation.
+    """
 
     weight: float = 24.0
     forward_point_distance: float = 0.325
@@ -477,9 +578,23 @@ class GoalFrontCritic(BaseCritic):
 
 @dataclass
 class OccDistCritic(BaseCritic):
-    """ROS obstacle cost: maximum costmap cost along the trajectory, ``252 exp(-k c)`` for a
-    footprint clearance c (m) within ``inflation_clearance`` (m) (costmap_2d inflation with
-    ``cost_scaling_factor`` k, 1/m), 0 beyond; inf at or below ``safety_margin`` (m)."""
+    """ROS obstacle cost: maximum costmap cost along the trajectory, ``252 exp(-k c)`` for the
+    minimum footprint clearance c within ``inflation_clearance`` (costmap_2d's inflation),
+    0 beyond; inf at or below ``safety_margin``.
+
+    Parameters
+    ----------
+    weight : float
+        ``occdist_scale`` (per cost unit, 0-252).
+    cost_scaling_factor : float
+        k (1/m).
+    inflation_clearance : float
+        Clearance beyond which the cost is 0 (m).
+    safety_margin : float
+        Clearance at or below which a trajectory is rejected (m).
+    name : str
+        Key of the score in the evaluation.
+    """
 
     weight: float = 0.01
     cost_scaling_factor: float = 10.0
@@ -542,6 +657,22 @@ class OscillationCritic(BaseCritic):
     or turned ``reset_angle`` (rad). Relaxable: when nothing else is admissible the planner
     resets it, as ROS does.
 
+    Parameters
+    ----------
+    reset_dist : float
+        Travel from the flip that clears the flags (m).
+    reset_angle : float
+        Rotation from the flip that clears the flags (rad).
+    weight : float
+        Multiplies 0 or inf (no effect on admissible samples).
+    name : str
+        Key of the score in the evaluation.
+
+    Attributes
+    ----------
+    state : OscillationState
+        The memory (flags, last signs, where the last flip happened).
+
     Examples
     --------
     >>> import numpy as np
@@ -597,6 +728,13 @@ class StuckTurnSelector:
     PythonRobotics sets the yaw rate to ``-max_delta_yaw_rate`` outright; here the sample with
     the best trajectory's speed whose yaw rate is closest to it (the most negative yaw rate in
     the dynamic window) is taken, and only if it is admissible, so acceleration limits hold.
+
+    Parameters
+    ----------
+    stuck_speed : float
+        Speed below which the robot counts as stuck (m/s).
+    name : str
+        Name of the selector.
 
     Examples
     --------

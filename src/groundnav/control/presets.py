@@ -76,7 +76,20 @@ class Preset:
 
 
 def pythonrobotics(config: DWAConfig) -> Preset:
-    """PythonRobotics' objective: heading, speed, obstacle critics and the stuck fix."""
+    """PythonRobotics' objective: heading, speed, obstacle critics and the stuck fix.
+
+    Parameters
+    ----------
+    config : DWAConfig
+        Gains from ``config.pythonrobotics``; ``goal_radius`` and ``safety_margin`` from
+        ``config.window``; the obstacle offset is the robot's footprint radius.
+
+    Returns
+    -------
+    Preset
+        ``to_goal`` (to_goal_cost_gain), ``speed`` (speed_cost_gain), ``obstacle``
+        (obstacle_cost_gain) and the ``stuck_turn`` selector (stuck_speed).
+    """
     g, w = config.pythonrobotics, config.window
     return Preset(
         (
@@ -90,8 +103,20 @@ def pythonrobotics(config: DWAConfig) -> Preset:
 
 
 def fox1997(config: DWAConfig) -> Preset:
-    """Fox et al. 1997: admissibility (brakes default to the acceleration limits) and the
-    normalised heading, dist and velocity terms."""
+    """Fox et al. 1997: admissibility and the normalised heading, dist and velocity terms.
+
+    Parameters
+    ----------
+    config : DWAConfig
+        Gains from ``config.fox1997`` (the brakes default to ``max_accel`` and
+        ``max_delta_yaw_rate``); ``goal_radius`` and ``safety_margin`` from ``config.window``.
+
+    Returns
+    -------
+    Preset
+        ``fox_admissible`` (hard), ``fox_heading`` (heading_gain), ``fox_distance``
+        (distance_gain, capped at distance_cap), ``fox_velocity`` (velocity_gain).
+    """
     g, w, lim = config.fox1997, config.window, config.robot_model.limits
     vb = lim.max_accel if g.brake_decel is None else g.brake_decel
     wb = lim.max_delta_yaw_rate if g.brake_yaw_decel is None else g.brake_yaw_decel
@@ -104,7 +129,20 @@ def fox1997(config: DWAConfig) -> Preset:
 
 
 def ros(config: DWAConfig) -> Preset:
-    """ROS dwa_local_planner: obstacle, oscillation, path, goal, alignment, goal-front."""
+    """ROS dwa_local_planner: obstacle, oscillation, path, goal, alignment, goal-front.
+
+    Parameters
+    ----------
+    config : DWAConfig
+        Gains from ``config.ros``; ``safety_margin`` from ``config.window``.
+
+    Returns
+    -------
+    Preset
+        ``occdist`` (occdist_scale), ``oscillation`` (hard, relaxable), ``path_distance`` and
+        ``alignment`` (path_distance_bias), ``goal_distance`` and ``goal_front``
+        (goal_distance_bias).
+    """
     g, w = config.ros, config.window
     fpd = g.forward_point_distance
     return Preset((
