@@ -147,7 +147,7 @@ CONTROLLERS = Registry(
     {"dwa": "groundnav.control.dwa:from_scenario"},
 )
 
-#: DWA objectives: ``factory(config) -> list of critics`` (presets of critics with gains).
+#: DWA objectives: ``factory(config) -> Preset or list of critics`` (critics with gains).
 OBJECTIVES = Registry(
     "local_planner.objective",
     None,

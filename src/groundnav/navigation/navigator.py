@@ -170,6 +170,7 @@ class _Run:
 
     def execute(self) -> Trace:
         """Run to the outcome (see the module docstring for the steps)."""
+        self.controller.reset()
         try:
             self._start()
             self.mgr = self._subgoal_manager()
@@ -613,7 +614,7 @@ def simulate(
     cfg = config or DWAConfig()
     s = start if isinstance(start, Pose) else Pose(*start)
     pts = np.asarray(obstacles, dtype=float).reshape(-1, 2)
-    robot = cfg.robot()
+    robot, window = cfg.robot_model, cfg.window
     tol = robot.footprint_radius if goal_tolerance is None else goal_tolerance
     lim = robot.limits
     data = {
@@ -633,11 +634,11 @@ def simulate(
             "max_delta_yaw_rate_deg": math.degrees(lim.max_delta_yaw_rate),
         },
         "global_planner": {"type": "none"},
-        "local_planner": {"dt": cfg.dt, "predict_time": cfg.predict_time},
+        "local_planner": {"dt": window.dt, "predict_time": window.predict_time},
         "navigation": {"follow_global": False, "goal_tolerance": tol,
                        "subgoal_tolerance": tol, "max_time": max_time},
     }
     scenario = validate_dict(data, source="simulate")
-    if cfg.goal_radius == 0:
+    if window.goal_radius == 0:
         cfg = cfg.replace(goal_radius=tol)
     return run(scenario, record_samples, local_planner=DWAPlanner(cfg))
