@@ -47,7 +47,8 @@ def main() -> None:
         rows.append((label, wall, tr))
 
     try:
-        from groundnav.experiments.bench import barn_scenario, load_barn, parse_worlds
+        from groundnav.experiments.barn import barn_scenario, load_barn
+        from groundnav.experiments.values import parse_worlds
 
         cylinders, _ = load_barn(None)
         for w in parse_worlds(args.worlds):

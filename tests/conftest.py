@@ -2,21 +2,23 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import matplotlib
 import pytest
 
+from groundnav.experiments.data import ENV_VAR, shared_data_dir
+
 matplotlib.use("Agg")
 
-REPO = Path(__file__).resolve().parents[1]
-SHARED_DATA = Path(os.environ.get("GROUNDNAV_SHARED_DATA", REPO.parent / "shared" / "data"))
+SHARED_DATA = shared_data_dir()
 
 
 @pytest.fixture(scope="session")
 def shared_data() -> Path:
     """The shared benchmark data folder; tests that need it skip when it is absent."""
-    if not SHARED_DATA.is_dir():
-        pytest.skip(f"benchmark data not found at {SHARED_DATA} (set GROUNDNAV_SHARED_DATA)")
+    if SHARED_DATA is None or not SHARED_DATA.is_dir():
+        where = "nowhere" if SHARED_DATA is None else str(SHARED_DATA)
+        pytest.skip(f"benchmark data not found ({where}); set {ENV_VAR} or put it in "
+                    "../shared/data beside the checkout")
     return SHARED_DATA

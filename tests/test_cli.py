@@ -211,3 +211,71 @@ def test_inflation_note_goes_to_stderr_with_json() -> None:
     assert r.exit_code == 0, r.output
     json.loads(r.stdout)
     assert "inside the inflation radius" in r.stderr
+
+
+def test_plan_map_dijkstra_needs_no_weight(tmp_path: Path) -> None:
+    m = tmp_path / "s.map"
+    m.write_text("type octile\nheight 3\nwidth 4\nmap\n....\n.@@.\n....\n")
+    r = invoke("plan", "--map", str(m), "--start", "0.5", "1.5", "--goal", "3.5", "1.5", "--json",
+               "--planner", "dijkstra")
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert (d["planner"], d["weight"]) == ("dijkstra", 0.0)
+    assert d["cost"] == pytest.approx(5.0)  # the same detour as in test_plan_on_movingai_map
+
+
+def test_version() -> None:
+    import groundnav
+
+    r = invoke("--version")
+    assert r.exit_code == 0
+    assert r.stdout == f"groundnav {groundnav.__version__}\n"
+
+
+def test_python_m_groundnav(tmp_path: Path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    import groundnav
+
+    # run from another folder, with this groundnav first on the path (however it is installed)
+    here = str(Path(groundnav.__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([here, os.environ.get("PYTHONPATH", "")])}
+    for module in ("groundnav", "groundnav.cli"):
+        out = subprocess.run([sys.executable, "-m", module, "--help"], capture_output=True,
+                             text=True, cwd=tmp_path, env=env, check=True)
+        for command in ("plan", "run", "sweep", "bench", "demo", "scenarios"):
+            assert command in out.stdout
+    out = subprocess.run([sys.executable, "-m", "groundnav", "plan", "two-walls", "--json"],
+                         capture_output=True, text=True, cwd=tmp_path, env=env, check=True)
+    assert json.loads(out.stdout) == json.loads(invoke("plan", "two-walls", "--json").stdout)
+
+
+def test_import_and_quick_commands_load_no_compiled_or_plotting_modules() -> None:
+    """``import groundnav``, ``import groundnav.cli``, ``--help``, ``--version`` and ``scenarios``
+    leave numba, scipy and matplotlib unloaded (what makes the command line start at once)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "heavy = ('numba', 'scipy', 'matplotlib')\n"
+        "def loaded(): return sorted({m.split('.')[0] for m in sys.modules} & set(heavy))\n"
+        "import groundnav\n"
+        "print('groundnav', loaded())\n"
+        "import groundnav.cli\n"
+        "print('groundnav.cli', loaded())\n"
+        "for args in (['--help'], ['--version'], ['scenarios'], ['bench', '--help']):\n"
+        "    try:\n"
+        "        groundnav.cli.app(args)\n"
+        "    except SystemExit as exc:\n"
+        "        assert exc.code in (0, None), exc.code\n"
+        "    print(' '.join(args), loaded())\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    lines = [ln for ln in out.stdout.splitlines() if ln.endswith("]")]
+    assert [ln.rpartition(" ")[0] for ln in lines] == [
+        "groundnav", "groundnav.cli", "--help", "--version", "scenarios", "bench --help"]
+    assert all(ln.endswith(" []") for ln in lines), lines
+    assert "two-walls: " in out.stdout and "groundnav 0" in out.stdout

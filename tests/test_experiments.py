@@ -14,23 +14,26 @@ import pytest
 from typer.testing import CliRunner
 
 from groundnav.errors import ConfigError
+from groundnav.experiments import barn as barn_mod
+from groundnav.experiments import execution
 from groundnav.experiments import sweep as sweep_mod
-from groundnav.experiments.bench import (
+from groundnav.experiments.barn import (
     BARN_GOAL,
     BARN_START,
+    barn_dir,
     barn_scenario,
     barn_score,
     bench_barn,
-    bench_movingai,
-    int_list,
     load_barn,
-    movingai_maps,
-    parse_worlds,
-    scen_map,
 )
+from groundnav.experiments.data import ENV_VAR, shared_data_dir
+from groundnav.experiments.execution import execute
 from groundnav.experiments.executors import InlineExecutor, make_executor, wait_ready
-from groundnav.experiments.sweep import execute, parse_values, plan_sweep, run_sweep
+from groundnav.experiments.movingai import bench_movingai
+from groundnav.experiments.sweep import plan_sweep, run_sweep
+from groundnav.experiments.values import int_list, parse_values, parse_worlds
 from groundnav.grid import OccupancyGrid
+from groundnav.maps.movingai import scen_map, scenario_pairs
 from groundnav.scenarios import get_scenario
 from groundnav.sim.trace import Trace
 
@@ -189,7 +192,7 @@ def test_slim_keeps_what_save_writes(tmp_path: Path) -> None:
     tr.samples, tr.step_ms = [None] * 3, np.ones(3)
     tr.grid = OccupancyGrid(np.zeros((3, 3), dtype=bool))
     tr.save(tmp_path / "full.npz")
-    sweep_mod.slim(tr)
+    execution.slim(tr)
     assert tr.predicted == [] and tr.samples == [] and tr.subgoal_queue == []
     assert tr.grid is None and tr.step_ms.size == 0
     tr.save(tmp_path / "slim.npz")
@@ -213,7 +216,7 @@ def test_all_dwa_sweep_subset(tmp_path: Path) -> None:
 def test_cli_sweep(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     from groundnav.cli import app
 
-    monkeypatch.setattr(sweep_mod, "DEFAULT_RUN_FN", FAKE)
+    monkeypatch.setattr(execution, "DEFAULT_RUN_FN", FAKE)
     out = tmp_path / "sw"
     r = CliRunner().invoke(app, ["sweep", "dwa-field", "--param", SPEED, "--values", "0.5:1:2",
                                  "--workers", "1", "--out", str(out), "--json"])
@@ -270,9 +273,9 @@ def test_bench_movingai_mapf_scen(shared_data: Path, tmp_path: Path) -> None:
     if not scen.exists() or not (folder / "random-32-32-20.map").exists():
         pytest.skip(f"{scen} or its map not found")
     pairs = [(folder / "random-32-32-20.map", scen)]
-    assert movingai_maps([scen]) == pairs
-    assert movingai_maps([folder]) == pairs
-    assert movingai_maps([folder / "random-32-32-20.map"]) == pairs
+    assert scenario_pairs([scen]) == pairs
+    assert scenario_pairs([folder]) == pairs
+    assert scenario_pairs([folder / "random-32-32-20.map"]) == pairs
     calls: list[tuple[int, int]] = []
     res = bench_movingai([scen], [("astar", 1.0)], sample=20,
                          progress=lambda done, total, row: calls.append((done, total)))
@@ -293,9 +296,9 @@ def test_movingai_scen_resolution(tmp_path: Path) -> None:
     (tmp_path / "lost.scen").write_text("version 1\n" + row.format("nowhere.map"))
     assert scen_map(tmp_path / "m" / "tiny-even-1.scen") == tmp_path / "m" / "tiny.map"
     assert scen_map(tmp_path / "m" / "other.scen") == tmp_path / "m" / "tiny.map"
-    assert [s.name for _, s in movingai_maps([tmp_path])] == ["other.scen", "tiny-even-1.scen"]
+    assert [s.name for _, s in scenario_pairs([tmp_path])] == ["other.scen", "tiny-even-1.scen"]
     with pytest.raises(ConfigError, match="nowhere.map"):
-        movingai_maps([tmp_path / "lost.scen"])
+        scenario_pairs([tmp_path / "lost.scen"])
     res = bench_movingai([tmp_path / "m"], [("astar", 1.0)])
     assert [r["ratio"] for r in res["rows"]] == pytest.approx([1.0, 1.0])
 
@@ -361,10 +364,10 @@ def test_bench_barn_totals_with_fake_runs(shared_data: Path, tmp_path: Path) -> 
     if not list(barn.glob("barn_cylinders*.npz")):
         pytest.skip("BARN data not found")
     res = bench_barn("0:4:2", barn, workers=1, out=tmp_path, run_fn=FAKE)
-    assert res["worlds"] == 2 and res["successes"] == 2 and res["collisions"] == 0
+    assert res.worlds == 2 and res.successes == 2 and res.collisions == 0
     # the fake drives 10 m straight at 2 m/s: 5 s < 2 t_opt, so each score is exactly 0.5
-    assert [w["score"] for w in res["per_world"]] == pytest.approx([0.5, 0.5])
-    assert res["mean_score"] == pytest.approx(0.5)
+    assert [w.score for w in res.per_world] == pytest.approx([0.5, 0.5])
+    assert res.mean_score == pytest.approx(0.5)
     for name in ("barn.csv", "barn.md", "barn.png"):
         assert (tmp_path / name).is_file(), name
 
@@ -377,7 +380,6 @@ def test_int_list() -> None:
 
 def test_cli_bench_barn_errors_and_note(shared_data: Path, tmp_path: Path,
                                          monkeypatch: pytest.MonkeyPatch) -> None:
-    import groundnav.experiments.bench as bench_mod
     from groundnav.cli import app
 
     barn = shared_data / "barn"
@@ -389,14 +391,71 @@ def test_cli_bench_barn_errors_and_note(shared_data: Path, tmp_path: Path,
         r = CliRunner().invoke(app, ["bench", "barn", *args, *out])
         assert r.exit_code == 2, r.output
         assert r.stderr.count("\n") == 1 and r.stderr.startswith("error:"), r.stderr
-    real = bench_mod.bench_barn
-    monkeypatch.setattr(bench_mod, "bench_barn",
+    real = barn_mod.bench_barn
+    monkeypatch.setattr(barn_mod, "bench_barn",
                         lambda *a, **k: real(*a, **{**k, "run_fn": FAKE}))
     r = CliRunner().invoke(app, ["bench", "barn", "--worlds", "1:4", "--data", str(barn),
                                  "--workers", "1", *out, "--json"])
     assert r.exit_code == 0, r.output
     assert "note: worlds 1, 3 are not in the data" in r.stderr
-    assert json.loads(r.stdout)["worlds"] == 1
+    data = json.loads(r.stdout)
+    assert data["worlds"] == 1
+    assert list(data) == ["worlds", "successes", "collisions", "timeouts", "success_rate",
+                          "mean_score", "robot", "objective", "completed", "per_world", "files"]
+    assert list(data["per_world"][0]) == ["world", "outcome", "success", "collision", "timeout",
+                                          "time", "t_opt", "score", "reason"]
+    assert data["per_world"][0]["world"] == 2 and data["per_world"][0]["success"] is True
+
+
+def test_cli_bench_barn_without_data_says_how_to_point_at_it(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from groundnav.cli import app
+
+    monkeypatch.setattr(barn_mod, "shared_data_dir", lambda arg=None: None)
+    monkeypatch.delenv(ENV_VAR, raising=False)
+    r = CliRunner().invoke(app, ["bench", "barn", "--out", str(tmp_path / "o")])
+    assert r.exit_code == 2, r.output
+    assert r.stderr.count("\n") == 1 and r.stderr.startswith("error: no BARN data found")
+    assert "--data DIR" in r.stderr and f"set {ENV_VAR}" in r.stderr
+    monkeypatch.undo()
+    monkeypatch.setenv(ENV_VAR, str(tmp_path / "empty"))
+    r = CliRunner().invoke(app, ["bench", "barn", "--out", str(tmp_path / "o")])
+    assert r.exit_code == 2, r.output
+    assert r.stderr.count("\n") == 1 and str(tmp_path / "empty") in r.stderr
+    assert f"from {ENV_VAR}" in r.stderr and "--data DIR" in r.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_barn_dir_takes_the_barn_folder_or_the_shared_folder(shared_data: Path,
+                                                              tmp_path: Path) -> None:
+    barn = shared_data / "barn"
+    if not list(barn.glob("barn_cylinders*.npz")):
+        pytest.skip("BARN data not found")
+    assert barn_dir(barn) == barn
+    assert barn_dir(shared_data) == barn
+    with pytest.raises(ConfigError, match="--data"):
+        barn_dir(tmp_path)
+
+
+def test_shared_data_dir_lookup_order(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    checkout = tmp_path / "work" / "groundnav"
+    (checkout / "src" / "groundnav").mkdir(parents=True)
+    (checkout / "pyproject.toml").write_text('[project]\nname = "groundnav"\n')
+    (checkout / "docs").mkdir()
+    data = tmp_path / "work" / "shared" / "data"
+    data.mkdir(parents=True)
+    monkeypatch.setenv(ENV_VAR, str(tmp_path / "from-env"))
+    monkeypatch.chdir(checkout / "docs")
+    assert shared_data_dir(tmp_path / "given") == tmp_path / "given"  # 1. the argument
+    assert shared_data_dir() == tmp_path / "from-env"  # 2. the environment variable
+    monkeypatch.setenv(ENV_VAR, "")
+    assert shared_data_dir() == data.resolve()  # 3. beside the checkout holding the cwd
+    data.rmdir()
+    here = shared_data_dir()  # then beside the checkout groundnav was imported from, if any
+    assert here is None or (here != data.resolve() and here.is_dir())
+    (checkout / "pyproject.toml").write_text('[project]\nname = "other"\n')
+    data.mkdir()
+    assert shared_data_dir() != data.resolve()  # not a groundnav checkout
 
 
 def test_default_out_dir_keeps_param_as_written() -> None:
@@ -408,11 +467,11 @@ def test_default_out_dir_keeps_param_as_written() -> None:
 
 def test_cli_tables_are_not_truncated(monkeypatch: pytest.MonkeyPatch,
                                       capsys: pytest.CaptureFixture[str]) -> None:
-    from groundnav.experiments.commands import _table
+    from groundnav.cli.common import print_table
 
     monkeypatch.setenv("COLUMNS", "40")
     cols = [f"column_{i}" for i in range(8)]
-    _table(cols, [{c: f"{1234.56789 * (i + 1):.4f}" for i, c in enumerate(cols)}])
+    print_table(cols, [{c: f"{1234.56789 * (i + 1):.4f}" for i, c in enumerate(cols)}])
     out = capsys.readouterr().out
     assert "…" not in out
     assert all(c in out for c in cols) and "9876.5431" in out

@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path as FsPath
 
-from groundnav.experiments.planning import PlanRequest, compare_planners
+from groundnav.experiments.planning import compare_planners, scenario_problem
 
 
 def run_demo(out: str | FsPath, mp4: bool = False, log: Callable[[str], None] = print) -> FsPath:
@@ -27,7 +27,7 @@ def run_demo(out: str | FsPath, mp4: bool = False, log: Callable[[str], None] = 
 
     log("two-walls: Dijkstra, A* w=0, 1, 3")
     specs = [("dijkstra", 0.0), ("astar", 0.0), ("astar", 1.0), ("astar", 3.0)]
-    res = compare_planners(PlanRequest(scenario="two-walls"), specs)
+    res = compare_planners(scenario_problem(get_scenario("two-walls")), specs)
     save_figure(plot_compare(res.grid, res.paths, labels=res.labels, inflated=res.inflated),
                 out / "two-walls-compare.png")
     save_figure(plot_search(res.grid, res.paths[2], inflated=res.inflated),

@@ -13,75 +13,35 @@ writes into ``out_dir``:
 - ``grid.png`` (one panel per run, outcome in the title) and ``overlay.png`` (all trajectories).
 
 ``results.csv`` is rewritten after every finished run, so Ctrl-C keeps everything done so far and
-``resume=True`` skips the keys already in it.
+``resume=True`` skips the keys already in it. ``--values`` is parsed by
+:mod:`~groundnav.experiments.values`, runs go through :mod:`~groundnav.experiments.execution`
+and the files are written by :mod:`~groundnav.experiments.tables`.
 """
 
 from __future__ import annotations
 
-import csv
-import importlib
-import io
 import itertools
-import math
 import re
-import time
-from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from collections.abc import Iterable, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path as FsPath
 from typing import Any
 
-from groundnav.errors import ConfigError, GroundnavError
+from groundnav.errors import ConfigError
+from groundnav.experiments import execution
+from groundnav.experiments.execution import ProgressFn, RunResult, Task, drive, execute
+from groundnav.experiments.tables import (
+    fmt_cell,
+    markdown_table,
+    param_cell,
+    read_csv,
+    typed,
+    write_csv,
+)
 
-DEFAULT_RUN_FN = "groundnav.navigation.navigator:run"
 BASE_COLUMNS = ("outcome", "time", "path_length", "min_clearance", "steps")
 PLAN_COLUMNS = ("plan_cost", "plan_expanded")
-FLOAT_DIGITS = 4
-
-ProgressFn = Callable[[int, int, dict], None]
-
-
-# --------------------------------------------------------------------------- values
-def _number(text: str) -> float:
-    from groundnav.scenarios.scenario import parse_value
-
-    v = parse_value(text)
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise ConfigError(f"{text!r} in a range START:STOP:COUNT must be a finite number")
-    return float(v)
-
-
-def parse_values(text: str) -> list:
-    """``"0.5,1,2,5"`` (each item parsed with YAML rules) or ``"start:stop:count"`` (inclusive
-    linspace, ``count >= 1``) -> list of values."""
-    from groundnav.scenarios.scenario import parse_value
-
-    s = str(text).strip()
-    if not s:
-        raise ConfigError(
-            "--values is empty; give a comma list such as 0.5,1,2 or START:STOP:COUNT"
-        )
-    parts = s.split(":")
-    if len(parts) > 1 and "," not in s:
-        if len(parts) != 3:
-            raise ConfigError(
-                f"--values {text!r}: a range is START:STOP:COUNT (e.g. 0.5:2:4), got "
-                f"{len(parts)} field(s)"
-            )
-        start, stop = _number(parts[0]), _number(parts[1])
-        count = parse_value(parts[2])
-        if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-            raise ConfigError(
-                f"--values {text!r}: COUNT must be an integer >= 1, got {parts[2]!r}"
-            )
-        if count == 1:
-            return [start]
-        step = (stop - start) / (count - 1)
-        return [float(f"{start + i * step:.12g}") for i in range(count)]
-    items = [p.strip() for p in s.split(",")]
-    if any(not p for p in items):
-        raise ConfigError(f"--values {text!r} has an empty item; give e.g. 0.5,1,2")
-    return [parse_value(p) for p in items]
 
 
 # --------------------------------------------------------------------------- planning
@@ -122,184 +82,6 @@ def plan_sweep(scenario: Any, params: Sequence[str], values: Sequence[Sequence])
         RunSpec(f"{i:0{width}d}", dict(sorted(zip(params, combo, strict=True))))
         for i, combo in enumerate(combos)
     ]
-
-
-# --------------------------------------------------------------------------- worker side
-@dataclass
-class RunResult:
-    """What a worker sends back: the summary, the (slimmed) trace, or an error message."""
-
-    key: str
-    overrides: dict[str, Any]
-    summary: dict | None = None
-    trace: Any = None
-    error: str = ""
-    seconds: float = 0.0
-
-
-def resolve(dotted: str) -> Callable[..., Any]:
-    """``"package.module:attr"`` -> the object (imported in the worker process)."""
-    mod, sep, attr = dotted.partition(":")
-    if not sep or not mod or not attr:
-        raise ConfigError(f"run function must be 'module:attribute', got {dotted!r}")
-    try:
-        obj = importlib.import_module(mod)
-        for part in attr.split("."):
-            obj = getattr(obj, part)
-    except (ImportError, AttributeError) as exc:
-        raise ConfigError(f"cannot load run function {dotted!r}: {exc}") from None
-    return obj
-
-
-def slim(trace: Any) -> Any:
-    """Drop what ``Trace.save`` does not write (per-step predictions, samples, sub-goal queues,
-    step timings and the grid), so a worker sends back only what tables and figures use."""
-    import numpy as np
-
-    for name in ("predicted", "samples", "subgoal_queue"):
-        if hasattr(trace, name):
-            setattr(trace, name, [])
-    if hasattr(trace, "step_ms"):
-        trace.step_ms = np.zeros(0)
-    if hasattr(trace, "grid"):
-        trace.grid = None
-    return trace
-
-
-def execute(run_fn: str, scenario: Any, key: str, overrides: dict[str, Any]) -> RunResult:
-    """Apply ``overrides`` to ``scenario`` and run it; any failure becomes ``RunResult.error``."""
-    from groundnav.scenarios.scenario import normalise_override
-
-    t0 = time.perf_counter()
-    res = RunResult(key=key, overrides=dict(overrides))
-    try:
-        norm = dict(normalise_override(k, v) for k, v in overrides.items())
-        sc = scenario.with_overrides(norm) if norm else scenario
-        trace = resolve(run_fn)(sc)
-        res.summary = dict(trace.summary())
-        res.trace = slim(trace)
-    except GroundnavError as exc:
-        res.error = " ".join(str(exc).split())
-    except Exception as exc:  # a bug in one run must not lose the other runs of a sweep
-        res.error = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
-    res.seconds = time.perf_counter() - t0
-    return res
-
-
-# --------------------------------------------------------------------------- driving
-@dataclass
-class Task:
-    """A unit of work for :func:`drive`: ``fn(*args)`` identified by ``key``."""
-
-    key: str
-    fn: Callable[..., Any]
-    args: tuple
-
-
-def drive(
-    tasks: Sequence[Task],
-    on_result: Callable[[str, Any], None],
-    workers: int | None = None,
-    executor: str | Executor = "local",
-    scheduler: str | None = None,
-) -> bool:
-    """Run ``tasks`` on an executor, calling ``on_result(key, value)`` as each finishes.
-
-    ``executor`` is a name for :func:`~groundnav.experiments.executors.make_executor` or an open
-    ``Executor`` (used as it is, left open). At most ``2 x capacity`` tasks are in flight. Returns
-    ``False`` when interrupted (Ctrl-C): pending futures are cancelled and results delivered so
-    far are kept.
-    """
-    from groundnav.experiments.executors import capacity, make_executor
-
-    with make_executor(workers, executor, scheduler) as ex:
-        limit = 2 * capacity(ex)
-        todo = iter(tasks)
-        pending: set[Future] = set()
-        keys: dict[Future, str] = {}
-        try:
-            while True:
-                while len(pending) < limit:
-                    task = next(todo, None)
-                    if task is None:
-                        break
-                    fut = ex.submit(task.fn, *task.args)
-                    keys[fut] = task.key
-                    pending.add(fut)
-                    if fut.done():
-                        break
-                if not pending:
-                    return True
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in sorted(done, key=lambda f: keys[f]):
-                    on_result(keys.pop(fut), fut.result())
-        except KeyboardInterrupt:
-            for fut in pending:
-                fut.cancel()
-            return False
-
-
-# --------------------------------------------------------------------------- tables
-def fmt_cell(value: Any) -> str:
-    """A table cell: fixed-precision floats, lower-case booleans, '' for None."""
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            return str(value)
-        return f"{value:.{FLOAT_DIGITS}f}"
-    if hasattr(value, "value") and isinstance(value.value, str):
-        return value.value
-    return str(value)
-
-
-def param_cell(value: Any) -> str:
-    """A parameter value as the user would type it (``0.5``, ``2``, ``true``)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return f"{value:.10g}"
-    return str(value)
-
-
-def write_csv(path: FsPath, columns: Sequence[str], rows: Iterable[dict[str, str]]) -> None:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(columns)
-    for r in rows:
-        w.writerow([r.get(c, "") for c in columns])
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(buf.getvalue())
-    tmp.replace(path)
-
-
-def read_csv(path: FsPath) -> list[dict[str, str]]:
-    with path.open(newline="") as fh:
-        return list(csv.DictReader(fh))
-
-
-def markdown_table(columns: Sequence[str], rows: Iterable[dict[str, str]]) -> str:
-    def esc(s: str) -> str:
-        return s.replace("|", "\\|")
-
-    lines = ["| " + " | ".join(columns) + " |", "|" + "|".join("---" for _ in columns) + "|"]
-    lines += ["| " + " | ".join(esc(r.get(c, "")) for c in columns) + " |" for r in rows]
-    return "\n".join(lines) + "\n"
-
-
-def typed(cell: str) -> Any:
-    """A table cell back to a JSON-ready value (numbers, booleans, None for '')."""
-    if cell == "":
-        return None
-    from groundnav.scenarios.scenario import parse_value
-
-    try:
-        v = parse_value(cell)
-    except ConfigError:
-        return cell
-    return v if isinstance(v, (int, float, bool)) else cell
 
 
 # --------------------------------------------------------------------------- sweep
@@ -370,7 +152,8 @@ def run_sweep(
 ) -> SweepResult:
     """Run the full grid of ``params`` x ``values`` and write the tables and figures (see the
     module doc). ``scenario_name_or_path`` may also be a Scenario object; ``run_fn`` is a
-    ``"module:function"`` path (default :data:`DEFAULT_RUN_FN`, the navigator)."""
+    ``"module:function"`` path (default
+    :data:`~groundnav.experiments.execution.DEFAULT_RUN_FN`, the navigator)."""
     from groundnav.scenarios import get_scenario
 
     if isinstance(scenario_name_or_path, (str, FsPath)):
@@ -388,7 +171,7 @@ def run_sweep(
 
     rows: dict[str, dict[str, str]] = {}
     timings: dict[str, dict[str, str]] = {}
-    run_fn = run_fn or DEFAULT_RUN_FN
+    run_fn = run_fn or execution.DEFAULT_RUN_FN
     expected = {s.key: {p: param_cell(s.overrides[p]) for p in params} for s in specs}
     if resume and results_csv.exists():
         for r in read_csv(results_csv):

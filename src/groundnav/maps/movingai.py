@@ -8,11 +8,15 @@ per line: bucket, map, width, height, start x, start y, goal x, goal y, optimal 
 column and y the row counted from the top. Grids use resolution 1 and origin (0, 0); file row y
 becomes grid row ``H - 1 - y`` (row 0 is the bottom, see DESIGN.md). CRLF line endings and a
 missing final newline are accepted.
+
+:func:`scenario_pairs` finds the (map, scenario file) pairs of a benchmark from the paths a user
+gives (maps, ``.scen`` files or folders of the benchmark's published layouts).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
@@ -20,10 +24,10 @@ from pathlib import Path
 import numpy as np
 
 from groundnav import grid as _grid
-from groundnav.errors import MapError
+from groundnav.errors import ConfigError, MapError
 from groundnav.grid import OccupancyGrid
 
-__all__ = ["MovingAIProblem", "load_map", "load_scenarios"]
+__all__ = ["MovingAIProblem", "load_map", "load_scenarios", "scen_map", "scenario_pairs"]
 
 PASSABLE = ".GS"
 BLOCKED = "@OTW"
@@ -193,3 +197,102 @@ def load_scenarios(path: str | PathLike[str]) -> list[MovingAIProblem]:
         for i, line in enumerate(lines[1:], start=1)
         if line.strip()
     ]
+
+
+def _scen_map_name(scen: Path) -> str | None:
+    """The map name in the first data row of ``scen`` (second column), or None."""
+    try:
+        with scen.open("rb") as fh:
+            for i, raw in enumerate(fh):
+                line = raw.decode("ascii", "replace").strip()
+                if i == 0 or not line:
+                    continue
+                parts = line.split("\t")
+                return parts[1].strip() if len(parts) > 1 and parts[1].strip() else None
+    except OSError:
+        return None
+    return None
+
+
+def scen_map(scen: str | PathLike[str]) -> Path | None:
+    """The ``.map`` file a ``.scen`` file refers to, or None when it cannot be found.
+
+    Tried in order: ``X.map`` for ``X.map.scen``; the map-name column relative to the ``.scen``'s
+    folder (as written, then its base name); a ``.map`` of the folder with that base name or stem;
+    the folder's ``.map`` whose stem is the longest prefix of the ``.scen``'s name (MAPF style,
+    ``random-32-32-20-random-1.scen`` -> ``random-32-32-20.map``).
+    """
+    scen = Path(scen)
+    folder = scen.parent
+    if scen.name.endswith(".map.scen") and scen.with_suffix("").is_file():
+        return scen.with_suffix("")
+    name = _scen_map_name(scen)
+    siblings = sorted(folder.glob("*.map"))
+    if name:
+        ref = Path(name.replace("\\", "/"))
+        for cand in (folder / ref, folder / ref.name):
+            if cand.is_file():
+                return cand
+        for m in siblings:
+            if m.name == ref.name or m.stem == ref.stem or m.stem == ref.name:
+                return m
+    stem = scen.name[: -len(".scen")]
+    prefixed = [m for m in siblings if stem == m.stem or stem.startswith(m.stem + "-")]
+    return max(prefixed, key=lambda m: len(m.stem)) if prefixed else None
+
+
+def _map_scens(mp: Path) -> list[Path]:
+    """The scenario files of map ``mp``: ``<map>.map.scen`` / ``<map>.scen`` beside it, else
+    every ``.scen`` of its folder that refers to it."""
+    named = [s for s in (mp.with_name(mp.name + ".scen"), mp.with_suffix(".scen")) if s.is_file()]
+    if named:
+        return named
+    return [s for s in sorted(mp.parent.glob("*.scen")) if scen_map(s) == mp]
+
+
+def scenario_pairs(paths: Sequence[str | PathLike[str]]) -> list[tuple[Path, Path]]:
+    """The (map, scenario file) pairs to benchmark, in the order given (folders sorted).
+
+    Each path is a ``.map`` (with ``<map>.scen`` or ``<map>.map.scen`` beside it), a ``.scen``
+    file (its map resolved by :func:`scen_map`) or a folder, searched recursively for every
+    ``.scen`` whose map is found. Raises ConfigError naming the path that gives no pair.
+    """
+    pairs: list[tuple[Path, Path]] = []
+    for raw in paths:
+        p = Path(raw)
+        if p.is_dir():
+            for scen in sorted(p.rglob("*.scen")):
+                mp = scen_map(scen)
+                if mp is not None:
+                    pairs.append((mp, scen))
+        elif p.suffix == ".map":
+            if not p.is_file():
+                raise ConfigError(f"MovingAI map {str(p)!r} does not exist")
+            scens = _map_scens(p)
+            if not scens:
+                raise ConfigError(
+                    f"MovingAI map {str(p)!r} has no scenario file: expected {p.name}.scen or "
+                    f"{p.stem}.scen beside it (or a .scen there naming {p.name})"
+                )
+            pairs += [(p, s) for s in scens]
+        elif p.suffix == ".scen":
+            if not p.is_file():
+                raise ConfigError(f"MovingAI scenario file {str(p)!r} does not exist")
+            mp = scen_map(p)
+            if mp is None:
+                name = _scen_map_name(p)
+                raise ConfigError(
+                    f"cannot find the map {name!r} named by MovingAI scenario file {str(p)!r}; "
+                    f"put it in {str(p.parent)!r}"
+                )
+            pairs.append((mp, p))
+        else:
+            raise ConfigError(
+                f"{str(p)!r} is neither a MovingAI .map file (with a .scen beside it), a .scen "
+                "file, nor a folder containing some"
+            )
+    if not pairs:
+        raise ConfigError(
+            f"no MovingAI .scen files with their .map found in {list(map(str, paths))}"
+        )
+    return list(dict.fromkeys(pairs))

@@ -1,0 +1,130 @@
+"""``groundnav bench``: the MovingAI grid benchmark and the BARN navigation benchmark."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path as FsPath
+from typing import Annotated
+
+import typer
+
+from groundnav.cli.common import (
+    ExecutorOpt,
+    JsonOpt,
+    Scheduler,
+    Workers,
+    clean_errors,
+    interrupted,
+    parse_planner_spec,
+    print_table,
+    progress_bar,
+)
+from groundnav.errors import ConfigError
+
+app = typer.Typer(help="Benchmarks on public data (MovingAI grids, BARN worlds).",
+                  no_args_is_help=True)
+
+#: Default output folders (git-ignored in a checkout).
+MOVINGAI_OUT = FsPath("bench-movingai")
+BARN_OUT = FsPath("bench-barn")
+ROBOTS = ("circle", "rectangle")
+OBJECTIVES = ("pythonrobotics", "ros", "fox1997")
+
+
+@app.command("movingai")
+@clean_errors
+def movingai(
+    paths: Annotated[
+        list[FsPath],
+        typer.Argument(help=".map files (with a .scen beside), .scen files or folders."),
+    ],
+    planner: Annotated[
+        list[str] | None,
+        typer.Option("--planner", help="dijkstra, astar or astar:W (repeatable; default "
+                     "astar and dijkstra).", show_default=False),
+    ] = None,
+    sample: Annotated[
+        int | None, typer.Option(help="Evenly spaced queries per map (default all).")
+    ] = None,
+    out: Annotated[FsPath, typer.Option(help="Output folder.")] = MOVINGAI_OUT,
+    as_json: JsonOpt = False,
+) -> None:
+    """Plan MovingAI benchmark queries; compare costs with the published optimal lengths."""
+    from groundnav.experiments.movingai import DEFAULT_PLANNERS, bench_movingai
+
+    if sample is not None and sample < 1:
+        raise ConfigError(f"--sample must be an integer >= 1, got {sample}")
+    specs = [parse_planner_spec(p) for p in planner] if planner else list(DEFAULT_PLANNERS)
+    with progress_bar("bench movingai", not as_json) as cb:
+        res = bench_movingai(paths, specs, sample, out, cb)
+    if as_json:
+        typer.echo(json.dumps({"maps": res["maps"], "total": res["total"],
+                               "files": res.get("files", {})}, default=str))
+        return
+    cols = ["map", "planner", "queries", "failed", "mean_ratio", "max_ratio",
+            "mean_expanded", "total_ms"]
+    rows = [{c: (f"{v:.4f}" if isinstance(v, float) else v) for c, v in r.items()}
+            for r in res["maps"] + res["total"]]
+    print_table(cols, rows)
+    typer.echo(f"wrote {out}/movingai.csv")
+
+
+@app.command("barn")
+@clean_errors
+def barn(
+    worlds: Annotated[
+        str, typer.Option(help="START:STOP[:STEP] (stop exclusive).")
+    ] = "0:300:2",
+    data: Annotated[
+        FsPath | None, typer.Option(help="Folder with barn_cylinders*.npz and barn_summary*.csv "
+                                    "(default: barn/ in $GROUNDNAV_SHARED_DATA, else in the "
+                                    "checkout's ../shared/data).", show_default=False)
+    ] = None,
+    robot: Annotated[str, typer.Option(help="circle or rectangle (Jackal footprint).")] = (
+        "circle"
+    ),
+    sensor_range: Annotated[float, typer.Option(help="Sensor range (m).")] = 5.0,
+    objective: Annotated[
+        str, typer.Option(help="DWA objective: pythonrobotics, ros or fox1997.")
+    ] = "ros",
+    set_: Annotated[
+        list[str] | None,
+        typer.Option("--set", help="Override a BARN scenario key: KEY=VALUE (repeatable).",
+                     show_default=False),
+    ] = None,
+    workers: Workers = None,
+    executor: ExecutorOpt = "local",
+    scheduler: Scheduler = None,
+    out: Annotated[FsPath, typer.Option(help="Output folder.")] = BARN_OUT,
+    as_json: JsonOpt = False,
+) -> None:
+    """Run the BARN worlds (unknown cylinders, range sensor) and report success and score."""
+    from groundnav.experiments.barn import bench_barn
+    from groundnav.scenarios import parse_assignment
+
+    if robot not in ROBOTS:
+        raise ConfigError(f"--robot must be circle or rectangle, got {robot!r}")
+    if objective not in OBJECTIVES:
+        raise ConfigError(
+            f"--objective must be pythonrobotics, ros or fox1997, got {objective!r}"
+        )
+    over = dict(parse_assignment(s) for s in (set_ or []))
+    with progress_bar("bench barn", not as_json) as cb:
+        res = bench_barn(worlds, data, robot, sensor_range, workers, executor, scheduler,
+                         out, objective, over, cb,
+                         note=lambda msg: typer.echo(msg, err=True))
+    if as_json:
+        typer.echo(json.dumps(res.as_dict(), default=str))
+        return
+    typer.echo(
+        f"BARN ({robot}, {objective}): {res.successes}/{res.worlds} reached "
+        f"({100 * res.success_rate:.1f} %), {res.collisions} collisions, "
+        f"{res.timeouts} timeouts, mean score {res.mean_score:.4f}"
+    )
+    if res.failed:
+        cols = ["world", "outcome", "time", "reason"]
+        print_table(cols, [{**r.as_dict(), "time": f"{r.time:.1f}"}
+                           for r in res.failed], title="failed")
+    typer.echo(f"wrote {out}/barn.csv")
+    if not res.completed:
+        interrupted(res.worlds, -1, out)

@@ -1,0 +1,266 @@
+"""What every command shares: clean errors, option checks, planner specs, tables, progress.
+
+Nothing here imports more than typer at module level (rich is imported where a table or a bar
+is drawn), so ``groundnav --help`` stays fast. Planner specs (``dijkstra``, ``astar``,
+``astar:W``) are parsed here and nowhere else.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import math
+import re
+from collections.abc import Callable, Iterator
+from pathlib import Path as FsPath
+from typing import Annotated, Any, TypeVar
+
+import typer
+from typer.core import TyperCommand
+
+from groundnav.errors import ConfigError, GroundnavError
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+# --------------------------------------------------------------------------- errors
+def error_line(message: str) -> None:
+    """Print ``error: message`` on stderr."""
+    typer.echo(f"error: {message}", err=True)
+
+
+def clean_errors(fn: F) -> F:
+    """Report groundnav errors (and out-of-memory) as one line + exit code 2."""
+
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return fn(*args, **kwargs)
+        except GroundnavError as exc:
+            error_line(str(exc))
+            raise typer.Exit(2) from None
+        except MemoryError:
+            error_line("out of memory: the map or the sweep is too large for this machine")
+            raise typer.Exit(2) from None
+
+    return wrapper  # type: ignore[return-value]
+
+
+def note(message: str, quiet: bool) -> None:
+    """Informational line: stdout normally, stderr when stdout carries data."""
+    typer.echo(message, err=quiet)
+
+
+def interrupted(done: int, total: int, out: Any) -> None:
+    """Say what an interrupted sweep or benchmark kept, and exit with code 130."""
+    of = f" of {total}" if total >= 0 else ""
+    typer.echo(f"interrupted: {done}{of} runs kept in {out}; rerun with --resume to finish",
+               err=True)
+    raise typer.Exit(130)
+
+
+# --------------------------------------------------------------------------- X Y options
+_XY_OPTIONS = ("--obstacle", "--unknown-obstacle")
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def join_xy_options(args: list[str]) -> list[str]:
+    """Rewrite ``--obstacle X Y`` as ``--obstacle X,Y`` (click options take a fixed arity, and
+    a repeatable two-number option is not expressible in typer)."""
+    out: list[str] = []
+    i = 0
+    while i < len(args):
+        tok = args[i]
+        if (tok in _XY_OPTIONS and i + 2 < len(args) and _is_number(args[i + 1])
+                and _is_number(args[i + 2])):
+            out += [tok, f"{args[i + 1]},{args[i + 2]}"]
+            i += 3
+            continue
+        out.append(tok)
+        i += 1
+    return out
+
+
+class XYCommand(TyperCommand):
+    """A typer command whose ``--obstacle`` options take two numbers: ``--obstacle 5 5``."""
+
+    def parse_args(self, ctx: typer.Context, args: list[str]) -> list[str]:
+        return super().parse_args(ctx, join_xy_options(list(args)))
+
+
+def parse_xy(name: str, text: str) -> tuple[float, float]:
+    """``"X,Y"`` or ``"X Y"`` -> two finite floats (ConfigError naming option ``name``)."""
+    parts = [p for p in re.split(r"[,\s]+", text.strip()) if p]
+    try:
+        x, y = (float(p) for p in parts)
+    except ValueError:
+        raise ConfigError(f"{name} expects two numbers 'X,Y', got {text!r}") from None
+    check_finite(name, [x, y])
+    return x, y
+
+
+# --------------------------------------------------------------------------- value checks
+def check_finite(name: str, values: Any) -> None:
+    """Raise ConfigError when any number in ``values`` (nested lists allowed) is NaN or inf."""
+    for v in values if isinstance(values, (list, tuple)) else [values]:
+        if isinstance(v, (list, tuple)):
+            check_finite(name, v)
+        elif v is not None and not math.isfinite(float(v)):
+            raise ConfigError(f"{name} must be finite, got {v!r}")
+
+
+def check_positive(name: str, value: float | None) -> None:
+    """Raise ConfigError unless ``value`` is None or a finite number > 0."""
+    if value is not None and not (math.isfinite(value) and value > 0):
+        raise ConfigError(f"{name} must be a finite number > 0, got {value!r}")
+
+
+PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff",
+                 ".webp")
+ANIMATION_SUFFIXES = (".gif", ".mp4")
+
+
+def check_outputs(plot: FsPath | None = None, animate: FsPath | None = None,
+                  trace: FsPath | None = None) -> None:
+    """Refuse unusable output paths before any work is done (not after a long run)."""
+    for name, path, valid in (("--plot", plot, PLOT_SUFFIXES),
+                              ("--animate", animate, ANIMATION_SUFFIXES),
+                              ("--save-trace", trace, (".npz",))):
+        if path is not None and path.suffix.lower() not in valid:
+            raise ConfigError(
+                f"{name} {str(path)!r}: the suffix must be one of {', '.join(valid)}"
+            )
+    if animate is not None and animate.suffix.lower() == ".mp4":
+        import importlib.util
+
+        if importlib.util.find_spec("imageio_ffmpeg") is None:
+            raise ConfigError(
+                "MP4 output needs the optional extra: pip install 'groundnav[video]' "
+                "(or write a .gif)"
+            )
+
+
+# --------------------------------------------------------------------------- planner specs
+#: The global planners a spec may name.
+PLANNER_NAMES = ("dijkstra", "astar")
+_SPEC = re.compile(rf"^({'|'.join(PLANNER_NAMES)})(?::([^:]+))?$")
+
+
+def is_planner_spec(text: str) -> bool:
+    """True when ``text`` has the form of a planner spec (its weight is checked on parsing)."""
+    return _SPEC.match(text.strip().lower()) is not None
+
+
+def parse_planner_spec(text: str) -> tuple[str, float]:
+    """``dijkstra`` | ``astar`` | ``astar:W`` -> (planner, weight)."""
+    m = _SPEC.match(text.strip().lower())
+    if not m:
+        raise ConfigError(
+            f"planner spec {text!r} is not valid; use dijkstra, astar or astar:WEIGHT "
+            "(e.g. astar:3)"
+        )
+    name, w = m.group(1), m.group(2)
+    if name == "dijkstra":
+        if w is not None:
+            raise ConfigError(f"dijkstra takes no weight (it is weight 0), got {text!r}")
+        return name, 0.0
+    try:
+        weight = 1.0 if w is None else float(w)
+    except ValueError:
+        raise ConfigError(f"weight in {text!r} must be a number >= 0") from None
+    if not (math.isfinite(weight) and weight >= 0):
+        raise ConfigError(f"weight in {text!r} must be a finite number >= 0")
+    return name, weight
+
+
+def check_planner(planner: str, weight: float) -> None:
+    """Refuse a ``--planner`` name that is not a planner, or Dijkstra with a weight."""
+    if planner not in PLANNER_NAMES:
+        raise ConfigError(f"--planner must be {' or '.join(PLANNER_NAMES)}, got {planner!r}")
+    if planner == "dijkstra" and weight != 0:
+        raise ConfigError(
+            f"dijkstra has no heuristic weight (it is weight 0), got --weight {weight:g}; "
+            "use --planner astar --weight W"
+        )
+
+
+# --------------------------------------------------------------------------- tables
+def fmt_number(v: Any) -> str:
+    """A table cell for the terminal: 4 significant digits, large numbers without exponent."""
+    if isinstance(v, float):
+        return f"{v:.4g}" if abs(v) < 1e4 else f"{v:.0f}"
+    return "" if v is None else str(v)
+
+
+def print_table(columns: list[str], rows: list[dict], title: str | None = None) -> None:
+    """Print a rich table on stdout, as wide as it needs (never truncating cells)."""
+    from rich.console import Console
+    from rich.measure import Measurement
+    from rich.table import Table
+
+    table = Table(*columns, title=title)
+    for r in rows:
+        table.add_row(*[str(r.get(c, "")) for c in columns])
+    console = Console()
+    needed = Measurement.get(console, console.options.update(max_width=100_000), table).maximum
+    if needed > console.width:
+        console = Console(width=needed)
+    console.print(table)
+
+
+# --------------------------------------------------------------------------- progress
+ProgressCallback = Callable[[int, int, dict], None]
+
+
+@contextlib.contextmanager
+def progress_bar(description: str, enabled: bool = True) -> Iterator[ProgressCallback]:
+    """A rich progress bar with ETA on stderr, as a ``progress(done, total, row)`` callback.
+
+    The bar appears on the first call, so argument errors raised before it print alone.
+    """
+    if not enabled:
+        yield lambda done, total, row: None
+        return
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                   TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn(),
+                   console=Console(stderr=True), transient=False)
+    task: list[Any] = []
+
+    def update(done: int, total: int, row: dict) -> None:
+        if not task:
+            bar.start()
+            task.append(bar.add_task(description, total=None))
+        bar.update(task[0], completed=done, total=total)
+
+    try:
+        yield update
+    finally:
+        if task:
+            bar.stop()
+
+
+# --------------------------------------------------------------------------- shared options
+Workers = Annotated[
+    int | None, typer.Option(help="Worker processes (default: all CPUs; 1 = in-process).")
+]
+ExecutorOpt = Annotated[str, typer.Option("--executor", help="local or dask.")]
+Scheduler = Annotated[
+    str | None, typer.Option(help="Dask scheduler address tcp://HOST:PORT (with --executor dask).")
+]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print only JSON on stdout.")]
