@@ -70,8 +70,8 @@ def barn_dir(data_dir: str | FsPath | None = None) -> FsPath:
     else:
         root = shared_data_dir()
         if root is None:
-            raise ConfigError(f"no BARN data found (not beside this checkout, {ENV_VAR} unset); "
-                              + _HOW_TO_POINT)
+            raise ConfigError(f"no BARN data found ({ENV_VAR} is unset and there is no "
+                              "../shared/data beside a groundnav checkout); " + _HOW_TO_POINT)
         where = root
         origin = f"from {ENV_VAR}" if os.environ.get(ENV_VAR, "").strip() else "beside the checkout"
     for cand in (where, where / "barn"):
