@@ -26,7 +26,7 @@ from groundnav.cli.common import (
 from groundnav.errors import ConfigError
 
 if TYPE_CHECKING:
-    from groundnav.experiments.planning import PlanProblem
+    from groundnav.experiments.planning import PlanProblem, PlanResult
 
 
 def split_positionals(args: list[str]) -> tuple[str | None, list[str]]:
@@ -198,7 +198,7 @@ def plan(
         note(f"wrote {animate}", quiet)
 
 
-def _print_comparison(result, as_json: bool) -> None:
+def _print_comparison(result: PlanResult, as_json: bool) -> None:
     rows = result.rows()
     if as_json:
         typer.echo(json.dumps([r | {"points": p.as_dict()["points"]}
@@ -208,7 +208,7 @@ def _print_comparison(result, as_json: bool) -> None:
     print_table(cols, [{c: fmt_number(r.get(c)) for c in cols} for r in rows])
 
 
-def _print_plan(result, as_json: bool, print_path: bool) -> None:
+def _print_plan(result: PlanResult, as_json: bool, print_path: bool) -> None:
     path = result.paths[0]
     if as_json or print_path:
         for line in path.notes:  # stdout carries the data: notes go to stderr

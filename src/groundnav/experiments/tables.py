@@ -10,7 +10,7 @@ from __future__ import annotations
 import csv
 import io
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -50,7 +50,8 @@ def param_cell(value: Any) -> str:
     return str(value)
 
 
-def formatted(columns: Sequence[str], rows: Iterable[dict], cell=number_cell) -> list[dict]:
+def formatted(columns: Sequence[str], rows: Iterable[dict],
+              cell: Callable[[Any], str] = number_cell) -> list[dict[str, str]]:
     """``rows`` with every value of ``columns`` turned into a string by ``cell``."""
     return [{c: cell(r.get(c, "")) for c in columns} for r in rows]
 
