@@ -138,6 +138,13 @@ def test_scenarios_lists_builtins() -> None:
         assert n in r.stdout
 
 
+def test_scenarios_listing_agrees_with_the_validated_scenarios() -> None:
+    from groundnav.scenarios import builtin_names, get_scenario
+
+    expected = [f"{n}: {' '.join(get_scenario(n).description.split())}" for n in builtin_names()]
+    assert invoke("scenarios").stdout.splitlines() == expected
+
+
 def test_run_json_summary() -> None:
     r = invoke("run", "subgoal-12x12", "--json")
     assert r.exit_code == 0, r.output
