@@ -12,7 +12,6 @@ deliberate behaviour change, and say so in the commit message.
 from __future__ import annotations
 
 import json
-import os
 import sys
 from pathlib import Path
 
@@ -44,13 +43,13 @@ def cases() -> dict[str, dict]:
         for section, values in change.items():
             d[section].update(values)
         out[f"subgoal-12x12-{mode}"] = d
-    data = Path(os.environ.get("GROUNDNAV_SHARED_DATA", HERE.parents[2] / "shared" / "data"))
-    from groundnav.experiments import bench
+    from groundnav.experiments import barn
+    from groundnav.experiments.data import shared_data_dir
 
-    cylinders, _ = bench.load_barn(data / "barn")
+    cylinders, _ = barn.load_barn(shared_data_dir() / "barn")
     for robot in ("circle", "rectangle"):
         for w in BARN_WORLDS:
-            sc = bench.barn_scenario(w, cylinders[w], robot)
+            sc = barn.barn_scenario(w, cylinders[w], robot)
             out[f"barn-{w}-{robot}"] = sc.model_dump(mode="json")
     return out
 
