@@ -14,7 +14,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-__version__ = "0.1.0"
+from groundnav.version import __version__ as __version__
 
 #: Public name -> the module that defines it (``groundnav.<name>`` itself for a submodule).
 _EXPORTS: dict[str, str] = {

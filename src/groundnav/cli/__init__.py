@@ -30,7 +30,7 @@ app = typer.Typer(
 
 def _print_version(value: bool) -> None:
     if value:
-        from groundnav import __version__
+        from groundnav.version import __version__
 
         typer.echo(f"groundnav {__version__}")
         raise typer.Exit()
