@@ -1,4 +1,6 @@
-"""Smoke tests for groundnav.viz under the Agg backend: figures, artists, GIF/MP4 files, errors."""
+"""Tests for groundnav.viz under the Agg backend: figures, artists, GIF/MP4 files, errors, and
+whether each figure reads truthfully (legend entries per panel and per drawn thing, labels present,
+text inside the canvas, legends off the maps and clear of the x labels, the robot-radius zone)."""
 
 from __future__ import annotations
 
@@ -7,8 +9,10 @@ import sys
 
 import numpy as np
 import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection, PathCollection
 from matplotlib.figure import Figure
+from matplotlib.legend import Legend
 from matplotlib.patches import Polygon
 from PIL import Image
 
@@ -107,6 +111,46 @@ def make_trace(
     )
 
 
+def legend_texts(legend: Legend) -> list[str]:
+    return [t.get_text() for t in legend.get_texts()]
+
+
+def assert_readable(fig: Figure, min_fontsize: float = 8.0) -> None:
+    """Lay ``fig`` out and check what a reader needs: every title, axis label, tick label and
+    legend text inside the canvas (renderer extents); every legend clear of every map and of every
+    x label; legend text at least ``min_fontsize`` points."""
+    canvas = FigureCanvasAgg(fig)
+    fig.draw_without_rendering()
+    renderer = canvas.get_renderer()
+    width, height = fig.bbox.width, fig.bbox.height
+    legends = fig.findobj(Legend)
+    texts = [t for lg in legends for t in lg.get_texts()]
+    for ax in fig.axes:
+        texts += [ax.title, ax.xaxis.label, ax.yaxis.label]
+        box = ax.get_tightbbox(renderer)  # the axes with its drawn tick labels
+        assert box.x0 >= -0.5 and box.y0 >= -0.5, f"{ax} leaves the canvas: {box}"
+        assert box.x1 <= width + 0.5 and box.y1 <= height + 0.5, f"{ax} leaves the canvas: {box}"
+    if fig.get_suptitle():
+        texts.append(fig._suptitle)
+    for text in texts:
+        if not text.get_visible() or not text.get_text():
+            continue
+        box = text.get_window_extent(renderer)
+        assert box.x0 >= -0.5 and box.y0 >= -0.5, f"{text.get_text()!r} leaves the canvas: {box}"
+        assert box.x1 <= width + 0.5 and box.y1 <= height + 0.5, (
+            f"{text.get_text()!r} leaves the canvas: {box} vs {width}x{height}"
+        )
+    for lg in legends:
+        box = lg.get_window_extent(renderer)
+        for ax in fig.axes:
+            assert not box.overlaps(ax.get_window_extent(renderer)), "legend covers a plot"
+            if ax.xaxis.label.get_text():
+                assert not box.overlaps(ax.xaxis.label.get_window_extent(renderer)), (
+                    f"legend covers the x label {ax.xaxis.label.get_text()!r}"
+                )
+        assert min(t.get_fontsize() for t in lg.get_texts()) >= min_fontsize
+
+
 def gif_frames(path) -> int:
     with Image.open(path) as im:
         assert im.format == "GIF"
@@ -150,7 +194,11 @@ def test_plot_search_artists(grid: OccupancyGrid) -> None:
     assert len(scatters) == 1 and len(scatters[0].get_offsets()) == path.expanded
     np.testing.assert_allclose(scatters[0].get_array(), np.arange(path.expanded))
     np.testing.assert_allclose(ax.lines[0].get_xydata(), path.points)
-    assert ax.get_legend() is not None
+    (legend,) = fig.legends
+    texts = legend_texts(legend)
+    assert texts[:2] == ["explored (30, dark = early)", "path (10 pts, 4.50 m)"]
+    assert {"start", "goal", "obstacle cell", "inflated cell"} <= set(texts)
+    assert_readable(fig)
     title = ax.get_title()
     assert "astar" in title and "w=1" in title and "expanded 30" in title and "cost" in title
 
@@ -174,7 +222,15 @@ def test_plot_compare_one_panel_per_path(grid: OccupancyGrid) -> None:
     for ax, path, label in zip(fig.axes, paths, "abc", strict=True):
         np.testing.assert_allclose(ax.lines[0].get_xydata(), path.points)
         assert ax.get_title().startswith(label)
-    assert len(fig.legends) == 1
+    # each panel's own legend names its own explored count, not the last panel's
+    panel_legends = [sub.legends for sub in fig.subfigs]
+    assert [len(lg) for lg in panel_legends] == [1, 1, 1]
+    for (legend,), n in zip(panel_legends, (40, 12, 30), strict=True):
+        assert legend_texts(legend)[0] == f"explored ({n}, dark = early)"
+    (shared,) = fig.legends
+    assert {"start", "goal", "obstacle cell"} <= set(legend_texts(shared))
+    assert not any("explored" in t for t in legend_texts(shared))
+    assert_readable(fig)
     with pytest.raises(ConfigError, match="labels"):
         plot_compare(grid, paths, labels=["only one"])
     with pytest.raises(ConfigError, match="at least one"):
@@ -335,3 +391,155 @@ def test_known_extent_crops_unknown_border() -> None:
     assert (y0, y1) == pytest.approx((2.0 + 8 * 0.5, 2.0 + 22 * 0.5))
     full = OccupancyGrid(occ, 0.5, (-3.0, 2.0))
     assert known_extent(full) == full.extent
+
+
+# ----------------------------------------------------------------- truthful figures
+TWO_WALLS = """
+##############
+#............#
+#...#........#
+#...#....#...#
+#...#....#...#
+#...#....#...#
+#........#...#
+##############
+"""
+
+
+def _square_distance(points: np.ndarray, grid: OccupancyGrid) -> np.ndarray:
+    """Distance from each point to the nearest occupied cell square (closed form, per square)."""
+    centres = grid.occupied_points()
+    half = grid.resolution / 2
+    dx = np.maximum(np.abs(points[:, None, 0] - centres[None, :, 0]) - half, 0.0)
+    dy = np.maximum(np.abs(points[:, None, 1] - centres[None, :, 1]) - half, 0.0)
+    return np.hypot(dx, dy).min(axis=1)
+
+
+def test_robot_radius_zone_is_drawn_where_no_cell_is_inflated() -> None:
+    """1 m radius on 2 m cells: no cell centre is within 1 m of an occupied centre, so the grid
+    has no inflated cells; the figure must not claim any, and must still show the zone."""
+    from groundnav.viz.plot import draw_zone
+    from groundnav.viz.zone import supersampling
+
+    grid = OccupancyGrid.from_ascii(TWO_WALLS, resolution=2.0, origin=(-11.0, -11.0))
+    assert not (grid.inflated(1.0).occupied & ~grid.occupied).any()
+    free = np.argwhere(~grid.occupied)[[0, -1]]
+    cells = np.array([free[0], free[-1]])
+    x, y = grid.cell_to_world(cells[:, 0], cells[:, 1])
+    path = Path(points=np.column_stack([x, y]), cells=cells, cost=1.0, expanded=0,
+                explored=np.zeros((0, 2), dtype=int), planner="dijkstra", weight=0.0)
+    fig = plot_search(grid, path, inflated=1.0)
+    texts = legend_texts(fig.legends[0])
+    assert "inflated cell" not in texts
+    assert "robot radius (1 m) from obstacles" in texts
+    ax = fig.axes[0]
+    contour = draw_zone(ax, grid, 1.0)
+    vertices = np.vstack([p.vertices for p in contour.get_paths()])
+    assert len(vertices) > 50
+    h = grid.resolution / supersampling(grid, 1.0, grid.occupied.size)
+    err = np.abs(_square_distance(vertices, grid) - 1.0)
+    assert err.max() <= 0.25 * h, err.max()  # the documented 0.21 h plus interpolation slack
+    assert_readable(fig)
+
+
+def test_zone_outline_only_with_a_known_small_radius(grid: OccupancyGrid) -> None:
+    big = plot_search(grid, make_path(grid), inflated=2.0)  # 4 cells: grey cells show it
+    assert not any("robot radius" in t for t in legend_texts(big.legends[0]))
+    assert "inflated cell" in legend_texts(big.legends[0])
+    as_grid = plot_search(grid, make_path(grid), inflated=grid.inflated(0.5))  # radius unknown
+    assert not any("robot radius" in t for t in legend_texts(as_grid.legends[0]))
+    with pytest.raises(ConfigError, match="robot radius in m >= 0"):
+        plot_search(grid, make_path(grid), inflated=float("nan"))
+
+
+def test_compare_on_willow_keeps_titles_and_labels_clear(shared_data) -> None:
+    """The ROS Willow Garage map (mostly unknown border, 0.05 m cells): per-panel counts, title
+    inside the canvas, legends off the maps and the x labels."""
+    from groundnav import maps
+
+    grid = maps.load(shared_data / "rosmaps/willow_garage/willow-full-0.05.yaml")
+    free = np.argwhere(~grid.inflated(0.3).occupied)
+    paths = []
+    for n, planner in ((900, "dijkstra"), (400, "astar"), (100, "astar")):
+        cells = free[:: len(free) // 40][:40]
+        x, y = grid.cell_to_world(cells[:, 0], cells[:, 1])
+        paths.append(Path(points=np.column_stack([x, y]), cells=cells, cost=50.0, expanded=n,
+                          explored=free[:n], planner=planner, weight=0.0 if n == 900 else 1.0))
+    fig = plot_compare(grid, paths, labels=["dijkstra", "astar w=1", "astar w=3"], inflated=0.3)
+    for sub, n in zip(fig.subfigs, (900, 400, 100), strict=True):
+        assert legend_texts(sub.legends[0])[0] == f"explored ({n}, dark = early)"
+    assert {"unknown cell", "inflated cell"} <= set(legend_texts(fig.legends[0]))
+    assert_readable(fig)
+
+
+def test_run_legend_names_obstacles_as_drawn() -> None:
+    trace = make_trace()  # unknown obstacles sensed at steps 5, never, 20
+    fig = Figure()
+    artists = draw_run(fig.add_subplot(), trace, step=2)
+    texts = legend_texts(fig.axes[0].get_legend())
+    assert {"known obstacle", "unknown obstacle, not yet sensed", "obstacle cell"} <= set(texts)
+    assert "unknown obstacle, sensed" not in texts  # nothing sensed by step 2
+    assert {"global path", "robot", "goal", "start", "sensor range"} <= set(texts)
+    final = [h.get_label() for h in artists.legend_handles(artists.last_step)]
+    assert "unknown obstacle, sensed" in final and "unknown obstacle, not yet sensed" in final
+    trace.unknown_sensed_step = np.array([5, 10, 20])
+    everything_seen = draw_run(Figure().add_subplot(), trace)
+    final = [h.get_label() for h in everything_seen.legend_handles(everything_seen.last_step)]
+    assert "unknown obstacle, not yet sensed" not in final
+    assert "unknown obstacle, not yet sensed" in [h.get_label()
+                                                 for h in everything_seen.legend_handles()]
+
+
+def test_plot_run_legend_outside_and_dwa_alone() -> None:
+    trace = make_trace()
+    trace.global_paths, trace.grid = [], None  # DWA alone: no plan, no map
+    fig = plot_run(trace)
+    (legend,) = fig.legends
+    texts = legend_texts(legend)
+    assert "known obstacle" in texts and "unknown obstacle, sensed" in texts
+    assert not {"global path", "sub-goal", "obstacle cell"} & set(texts)
+    assert_readable(fig)
+    assert_readable(plot_run(make_trace()))
+
+
+def test_short_numbers_keeps_labels_distinct() -> None:
+    from groundnav.viz.labels import short_numbers
+
+    values = np.linspace(1.0, 3.0, 100)
+    short = short_numbers([f"predict_time={float(v)!r}, seed=12345" for v in values])
+    assert short[25] == "predict_time=1.505, seed=12345"
+    assert len(set(short)) == 100
+    assert short_numbers(["a=1.000001", "a=1.000002"]) == ["a=1.000001", "a=1.000002"]
+    assert short_numbers(["w=2", "v=0.1", "x=1e-07", "run2.5"]) == ["w=2", "v=0.1", "x=1e-07",
+                                                                  "run2.5"]
+
+
+def test_sweep_panel_grid_reads_well() -> None:
+    """The sweep's grid.png: axis labels on the outer panels (also over a short last row),
+    short titles, one legend naming the obstacles, no layout warning (warnings are errors)."""
+    values = np.linspace(1.0, 3.0, 23)  # 5 columns, the last row has 3 panels
+    runs = [make_trace(steps=4, samples=False) for _ in values]
+    fig = plot_panels(runs, [f"predict_time={float(v)!r}" for v in values])
+    assert len(fig.axes) == 23
+    assert fig.axes[1].get_title().splitlines()[0] == "predict_time=1.091"
+    with_x = [i for i, ax in enumerate(fig.axes) if ax.get_xlabel() == "x [m]"]
+    assert with_x == [18, 19, 20, 21, 22]
+    assert [i for i, ax in enumerate(fig.axes) if ax.get_ylabel() == "y [m]"] == [0, 5, 10, 15, 20]
+    (legend,) = fig.legends
+    assert {"known obstacle", "driven", "robot"} <= set(legend_texts(legend))
+    assert_readable(fig)
+
+
+def test_hundred_run_overlay_lays_out() -> None:
+    """A 100-run sweep's overlay.png used to list 100 legend lines, which collapsed the layout
+    (a warning, an error here): now a colour bar and one legend line per outcome."""
+    values = np.linspace(1.0, 3.0, 100)
+    runs = [make_trace(steps=4, samples=False) for _ in values]
+    runs[3].outcome = Outcome.COLLISION
+    fig = plot_trajectories(runs, [f"predict_time={float(v)!r}" for v in values])
+    texts = legend_texts(fig.axes[0].get_legend())
+    assert "end: reached (99 runs)" in texts and "end: collision (1 run)" in texts
+    assert len(fig.axes) == 2  # the map and its run colour bar
+    bar_labels = [t.get_text() for t in fig.axes[1].get_xticklabels()]
+    assert bar_labels[0] == "predict_time=1" and "predict_time=1.505" in bar_labels
+    assert_readable(fig)

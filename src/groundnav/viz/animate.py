@@ -27,12 +27,16 @@ from groundnav.grid import OccupancyGrid
 from groundnav.planning.path import Path
 from groundnav.sim.trace import Trace
 from groundnav.viz.plot import (
+    LEGEND_FONTSIZE,
     OUTCOME_COLORS,
+    TITLE_FONTSIZE,
     close_figure,
     draw_grid,
     draw_run,
+    fit_to_content,
     grid_legend_handles,
     new_figure,
+    resolve_inflation,
     run_title,
     search_title,
 )
@@ -83,9 +87,15 @@ def _check_fps(fps: object) -> float:
 
 def _even_figsize(width_in: float, height_in: float) -> tuple[float, float]:
     """Figure size whose pixel dimensions at ``DPI`` are even (H.264 with yuv420p needs that)."""
-    w = 2 * round(width_in * DPI / 2)
-    h = 2 * round(height_in * DPI / 2)
+    w = 2 * math.ceil(width_in * DPI / 2 - 1e-6)
+    h = 2 * math.ceil(height_in * DPI / 2 - 1e-6)
     return max(w, 16) / DPI, max(h, 16) / DPI
+
+
+def _fit_even(fig: Figure) -> None:
+    """Size ``fig`` to its content (nothing clipped), rounded up to even pixel dimensions."""
+    fit_to_content(fig)
+    fig.set_size_inches(*_even_figsize(*fig.get_size_inches()))
 
 
 def _write_gif(out: FsPath, frames: Iterable[np.ndarray], fps: float) -> None:
@@ -201,7 +211,8 @@ def animate_search(
     fig = new_figure(figsize=_even_figsize(5.5, max(2.4, 5.5 * aspect + 1.4)), dpi=DPI)
     try:
         ax = fig.add_subplot()
-        draw_grid(ax, grid, inflated)
+        infl = resolve_inflation(grid, inflated)
+        draw_grid(ax, grid, infl)
         xmin, xmax, ymin, ymax = grid.extent
         image = ax.imshow(
             np.full(grid.shape, np.nan),
@@ -218,9 +229,10 @@ def animate_search(
         (line,) = ax.plot([], [], color="tab:red", lw=2.0, zorder=3, label="path")
         (start,) = ax.plot(*pts[0], "o", color="tab:green", ms=8, zorder=4, label="start")
         (goal,) = ax.plot(*pts[-1], "*", color="gold", mec="k", ms=13, zorder=4, label="goal")
-        handles = [line, start, goal, *grid_legend_handles(grid, inflated)]
-        fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=7)
-        title = ax.set_title(search_title(path), fontsize=9)
+        handles = [line, start, goal, *grid_legend_handles(grid, infl)]
+        fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 4),
+                   fontsize=LEGEND_FONTSIZE, frameon=False)
+        title = ax.set_title(search_title(path), fontsize=TITLE_FONTSIZE)
 
         def explore(end: int) -> Callable[[], None]:
             def update() -> None:
@@ -234,6 +246,7 @@ def animate_search(
             line.set_data(pts[:, 0], pts[:, 1])
             title.set_text(search_title(path))
 
+        _fit_even(fig)
         updates = [explore(int(e)) for e in ends] + [finish]
         frames = render_frames(fig, [image, line, title], updates)
         return _write(out, frames, fps)
@@ -278,8 +291,9 @@ def animate_run(
     try:
         ax = fig.add_subplot()
         artists = draw_run(ax, trace, step=0, show_samples=show_samples, legend=False)
-        fig.legend(*ax.get_legend_handles_labels(), loc="outside right upper", fontsize=7)
-        title = ax.set_title(run_title(trace), fontsize=9)
+        fig.legend(handles=artists.legend_handles(), loc="outside right upper",
+                   fontsize=LEGEND_FONTSIZE, frameon=False)
+        title = ax.set_title(run_title(trace), fontsize=TITLE_FONTSIZE)
         last = len(steps) - 1
 
         def show(i: int, k: int) -> Callable[[], None]:
@@ -291,6 +305,7 @@ def animate_run(
 
             return update
 
+        _fit_even(fig)
         updates = [show(i, int(k)) for i, k in enumerate(steps)]
         frames = render_frames(fig, [*artists.dynamic, title], updates)
         return _write(out, frames, fps)

@@ -14,20 +14,27 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path as FsPath
 from typing import Any
 
 import numpy as np
 from matplotlib import colormaps
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import EllipseCollection, LineCollection
 from matplotlib.figure import Figure
+from matplotlib.legend import Legend
+from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon
 
 from groundnav.errors import ConfigError
 from groundnav.grid import OccupancyGrid
 from groundnav.planning.path import Path
 from groundnav.sim.trace import Outcome, Trace
+from groundnav.viz.labels import short_numbers
+from groundnav.viz.zone import obstacle_distance
 
 FREE_RGBA = (1.0, 1.0, 1.0, 1.0)
 OCCUPIED_RGBA = (0.0, 0.0, 0.0, 1.0)
@@ -43,6 +50,12 @@ PREDICTED_COLOR = "tab:green"
 SUBGOAL_COLOR = "tab:purple"
 GOAL_COLOR = "tab:red"
 ROBOT_COLOR = "tab:orange"
+ZONE_COLOR = "0.35"
+ZONE_STYLE = "--"
+ZONE_OUTLINE_CELLS = 3.0
+
+LEGEND_FONTSIZE = 9
+TITLE_FONTSIZE = 10
 
 OUTCOME_COLORS = {
     Outcome.REACHED: "tab:green",
@@ -86,31 +99,84 @@ def close_figure(fig: Figure) -> None:
     fig.clear()
 
 
-def _as_inflated(grid: OccupancyGrid, inflated: OccupancyGrid | float | None):
-    """The inflated grid to draw: None, an OccupancyGrid of the same shape, or a radius in m."""
+def fit_to_content(fig: Figure, pad: float = 0.1, passes: int = 4) -> Figure:
+    """Resize ``fig`` so everything it draws fits inside with ``pad`` inches to spare.
+
+    The constrained layout fills a given size, but a fixed-aspect map cannot stretch, so a guessed
+    size leaves bands of white or pushes titles and labels off the canvas. Here the layout is run,
+    the drawn content measured (``Figure.get_tightbbox``) and the size set to it, a few times
+    until it settles: the figure is as large as its content, never smaller.
+    """
+    canvas = FigureCanvasAgg(fig) if not isinstance(fig.canvas, FigureCanvasAgg) else fig.canvas
+    for _ in range(passes):
+        fig.draw_without_rendering()
+        box = fig.get_tightbbox(canvas.get_renderer())
+        width, height = fig.get_size_inches()
+        inside = box.x0 >= 0 and box.y0 >= 0 and box.x1 <= width and box.y1 <= height
+        target = (box.width + 2 * pad, box.height + 2 * pad)
+        if inside and abs(target[0] - width) < 0.05 and abs(target[1] - height) < 0.05:
+            break
+        fig.set_size_inches(*target)
+    return fig
+
+
+def legend_outside(ax: Axes, handles: Sequence[Artist], **kw: Any) -> Legend:
+    """An Axes legend just right of ``ax`` (outside the map, so it hides nothing); the
+    constrained layout makes room for it."""
+    opts: dict[str, Any] = {
+        "loc": "upper left",
+        "bbox_to_anchor": (1.02, 1.0),
+        "borderaxespad": 0.0,
+        "fontsize": LEGEND_FONTSIZE,
+        "frameon": False,
+    }
+    return ax.legend(handles=list(handles), **(opts | kw))
+
+
+@dataclass(frozen=True)
+class Inflation:
+    """What a plot knows of the robot-radius zone: the planner's inflated grid (cells whose
+    centre is within the radius of an occupied centre) and, when given, the radius itself."""
+
+    grid: OccupancyGrid | None = None
+    radius: float | None = None
+
+
+def resolve_inflation(
+    grid: OccupancyGrid, inflated: OccupancyGrid | float | Inflation | None
+) -> Inflation:
+    """``inflated`` (None, an inflated grid of the same shape, or a robot radius in m) as an
+    :class:`Inflation`; a radius is inflated here, once."""
     if inflated is None:
-        return None
+        return Inflation()
+    if isinstance(inflated, Inflation):
+        return inflated
     if isinstance(inflated, OccupancyGrid):
         if inflated.shape != grid.shape:
             raise ConfigError(
                 f"inflated grid shape {inflated.shape} must equal the grid shape {grid.shape}"
             )
-        return inflated
+        return Inflation(grid=inflated)
     try:
         radius = float(inflated)
     except (TypeError, ValueError):
+        radius = math.nan
+    if isinstance(inflated, bool) or not math.isfinite(radius) or radius < 0:
         raise ConfigError(
-            f"inflated must be None, an OccupancyGrid or a radius in m >= 0, got {inflated!r}"
-        ) from None
-    return grid.inflated(radius)
+            f"inflated must be None, an OccupancyGrid or a robot radius in m >= 0, "
+            f"got {inflated!r}"
+        )
+    return Inflation(grid=grid.inflated(radius), radius=radius)
 
 
-def grid_image(grid: OccupancyGrid, inflated: OccupancyGrid | float | None = None) -> np.ndarray:
+def grid_image(
+    grid: OccupancyGrid, inflated: OccupancyGrid | float | Inflation | None = None
+) -> np.ndarray:
     """RGBA image (rows, cols, 4), row 0 = bottom: free white, inflation grey, obstacles black,
     unknown cells light blue."""
     img = np.empty((*grid.shape, 4))
     img[:] = FREE_RGBA
-    infl = _as_inflated(grid, inflated)
+    infl = resolve_inflation(grid, inflated).grid
     if infl is not None:
         img[infl.occupied & ~grid.occupied] = INFLATED_RGBA
     img[grid.occupied] = OCCUPIED_RGBA
@@ -120,18 +186,39 @@ def grid_image(grid: OccupancyGrid, inflated: OccupancyGrid | float | None = Non
 
 
 def grid_legend_handles(
-    grid: OccupancyGrid, inflated: OccupancyGrid | float | None = None
-) -> list[Patch]:
-    """Legend proxies for the cell colours that :func:`draw_grid` actually shows."""
-    handles = []
-    if grid.occupied.any():
-        handles.append(Patch(facecolor=OCCUPIED_RGBA, label="obstacle"))
-    infl = _as_inflated(grid, inflated)
-    if infl is not None and (infl.occupied & ~grid.occupied).any():
-        handles.append(Patch(facecolor=INFLATED_RGBA, label="inflation"))
-    if grid.unknown is not None and grid.unknown.any():
-        handles.append(Patch(facecolor=UNKNOWN_RGBA, label="unknown"))
+    grid: OccupancyGrid, inflated: OccupancyGrid | float | Inflation | None = None
+) -> list[Artist]:
+    """Legend proxies for the cell colours that :func:`draw_grid` actually shows, and for the
+    robot-radius outline when the radius is known: an entry only for what is drawn."""
+    handles: list[Artist] = []
+    if (grid.occupied & ~_unknown(grid)).any():
+        handles.append(Patch(facecolor=OCCUPIED_RGBA, label="obstacle cell"))
+    infl = resolve_inflation(grid, inflated)
+    if infl.grid is not None and (infl.grid.occupied & ~grid.occupied).any():
+        handles.append(Patch(facecolor=INFLATED_RGBA, label="inflated cell"))
+    if _outline_zone(grid, infl):
+        handles.append(
+            Line2D([], [], color=ZONE_COLOR, ls=ZONE_STYLE, lw=1.2,
+                   label=f"robot radius ({infl.radius:.3g} m) from obstacles")
+        )
+    if _unknown(grid).any():
+        handles.append(Patch(facecolor=UNKNOWN_RGBA, label="unknown cell"))
     return handles
+
+
+def _outline_zone(grid: OccupancyGrid, infl: Inflation) -> bool:
+    """Whether to outline the true robot-radius zone: when the radius is known and under
+    :data:`ZONE_OUTLINE_CELLS` cells, where inflated cells show it badly or not at all (1 m on
+    2 m cells inflates nothing); at finer resolutions the grey cells already show it."""
+    return (
+        infl.radius is not None
+        and 0 < infl.radius < ZONE_OUTLINE_CELLS * grid.resolution
+        and bool(grid.occupied.any())
+    )
+
+
+def _unknown(grid: OccupancyGrid) -> np.ndarray:
+    return grid.unknown if grid.unknown is not None else np.zeros(grid.shape, dtype=bool)
 
 
 def known_extent(grid: OccupancyGrid, pad_cells: int = 4) -> tuple[float, float, float, float]:
@@ -152,28 +239,58 @@ def known_extent(grid: OccupancyGrid, pad_cells: int = 4) -> tuple[float, float,
     )
 
 
-def draw_grid(ax: Axes, grid: OccupancyGrid, inflated: OccupancyGrid | float | None = None):
+def draw_grid(
+    ax: Axes, grid: OccupancyGrid, inflated: OccupancyGrid | float | Inflation | None = None
+):
     """Draw ``grid`` on ``ax`` in metres over its true extent with equal aspect.
 
     Obstacles are black, cells occupied only after inflation grey, unknown cells light blue.
-    ``inflated`` is an inflated grid of the same shape or a robot radius in metres.
-    Returns the AxesImage.
+    ``inflated`` is an inflated grid of the same shape or a robot radius in metres; with a radius
+    the true zone (every point within the radius of an obstacle cell) is outlined too, since at
+    a coarse resolution no cell centre may fall inside it (1 m on 2 m cells). Returns the
+    AxesImage.
     """
+    infl = resolve_inflation(grid, inflated)
     xmin, xmax, ymin, ymax = grid.extent
     image = ax.imshow(
-        grid_image(grid, inflated),
+        grid_image(grid, infl),
         origin="lower",
         extent=(xmin, xmax, ymin, ymax),
         interpolation="nearest",
         zorder=0,
     )
-    kx0, kx1, ky0, ky1 = known_extent(grid)
-    ax.set_xlim(kx0, kx1)
-    ax.set_ylim(ky0, ky1)
+    window = known_extent(grid)
+    if _outline_zone(grid, infl):
+        draw_zone(ax, grid, infl.radius, window)
+    ax.set_xlim(window[0], window[1])
+    ax.set_ylim(window[2], window[3])
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     return image
+
+
+def draw_zone(
+    ax: Axes,
+    grid: OccupancyGrid,
+    radius: float,
+    window: tuple[float, float, float, float] | None = None,
+):
+    """Outline, dashed, every point within ``radius`` m of an obstacle cell (the set the robot's
+    centre must stay out of); see :func:`groundnav.viz.zone.obstacle_distance`. Returns the
+    contour set, or None when there is nothing to outline."""
+    field = obstacle_distance(grid, radius, window)
+    if field is None or radius <= 0:
+        return None
+    xs, ys, dist = field
+    if not (dist.min() < radius < dist.max()):
+        return None
+    contour = ax.contour(
+        xs, ys, dist, levels=[radius], colors=[ZONE_COLOR], linestyles=[ZONE_STYLE],
+        linewidths=1.0, zorder=2,
+    )
+    contour.set_in_layout(False)  # it reaches past the view limits; the layout must not see that
+    return contour
 
 
 def _cell_marker_size(ax: Axes, grid: OccupancyGrid) -> float:
@@ -191,20 +308,28 @@ def search_title(path: Path) -> str:
     return f"{path.planner}{weight}: cost {path.cost:.2f} m, expanded {path.expanded}"
 
 
+def _explored_proxy(n: int) -> Line2D:
+    """Legend entry for the explored cells (a readable square, whatever the cell size)."""
+    return Line2D([], [], ls="", marker="s", ms=8, mew=0, alpha=0.8,
+                  color=colormaps["viridis"](0.5), label=f"explored ({n}, dark = early)")
+
+
 def draw_search(
     ax: Axes,
     grid: OccupancyGrid,
     path: Path,
-    inflated: OccupancyGrid | float | None = None,
+    inflated: OccupancyGrid | float | Inflation | None = None,
     title: str | None = None,
     legend: bool = True,
 ) -> dict[str, Any]:
     """Draw grid, explored cells (coloured by expansion order), path, start and goal on ``ax``.
 
-    Returns the artists by name: ``image``, ``explored`` (PathCollection), ``path`` (Line2D),
-    ``start``, ``goal``.
+    With ``legend`` the legend goes right of the axes, outside the map. Returns the artists by
+    name: ``image``, ``explored`` (PathCollection), ``path`` (Line2D), ``start``, ``goal`` and
+    ``handles`` (the legend entries: this search's own counts first, then the grid's).
     """
-    image = draw_grid(ax, grid, inflated)
+    infl = resolve_inflation(grid, inflated)
+    image = draw_grid(ax, grid, infl)
     explored = np.asarray(path.explored, dtype=np.int64).reshape(-1, 2)
     ex, ey = grid.cell_to_world(explored[:, 0], explored[:, 1])
     scatter = ax.scatter(
@@ -217,23 +342,20 @@ def draw_search(
         alpha=0.55,
         linewidths=0,
         zorder=1,
-        label=f"explored ({len(explored)}, dark = early)",
     )
     pts = np.asarray(path.points, dtype=float)
     (line,) = ax.plot(
-        pts[:, 0], pts[:, 1], color="tab:red", lw=2.0, zorder=3, label=f"path ({len(pts)} pts)"
+        pts[:, 0], pts[:, 1], color="tab:red", lw=2.0, zorder=3,
+        label=f"path ({len(pts)} pts, {path.cost:.2f} m)",
     )
     (start,) = ax.plot(*pts[0], "o", color="tab:green", ms=8, zorder=4, label="start")
     (goal,) = ax.plot(*pts[-1], "*", color="gold", mec="k", ms=13, zorder=4, label="goal")
-    ax.set_title(search_title(path) if title is None else title, fontsize=9)
+    ax.set_title(search_title(path) if title is None else title, fontsize=TITLE_FONTSIZE)
+    handles = [_explored_proxy(len(explored)), line, start, goal, *grid_legend_handles(grid, infl)]
     if legend:
-        ax.legend(
-            handles=[scatter, line, start, goal, *grid_legend_handles(grid, inflated)],
-            loc="best",
-            fontsize=7,
-            framealpha=0.8,
-        )
-    return {"image": image, "explored": scatter, "path": line, "start": start, "goal": goal}
+        legend_outside(ax, handles)
+    return {"image": image, "explored": scatter, "path": line, "start": start, "goal": goal,
+            "handles": handles}
 
 
 # ----------------------------------------------------------------- searches
@@ -246,12 +368,18 @@ def plot_search(
 ) -> Figure:
     """One planning query: explored cells by expansion order, the path, start and goal.
 
-    The default title names the planner, weight, cost and number of expanded nodes.
+    The default title names the planner, weight, cost and number of expanded nodes; the legend
+    sits right of the map.
     """
-    if ax is None:
-        ax = new_figure().add_subplot()
-    draw_search(ax, grid, path, inflated, title)
-    return _figure_of(ax)
+    if ax is not None:
+        draw_search(ax, grid, path, inflated, title)
+        return _figure_of(ax)
+    x0, x1, y0, y1 = known_extent(grid)
+    fig = new_figure(figsize=(8.5, max(3.5, 5.0 * (y1 - y0) / (x1 - x0) + 0.9)))
+    artists = draw_search(fig.add_subplot(), grid, path, inflated, title, legend=False)
+    fig.legend(handles=artists["handles"], loc="outside right upper", fontsize=LEGEND_FONTSIZE,
+               frameon=False)
+    return fit_to_content(fig)
 
 
 def plot_compare(
@@ -260,26 +388,38 @@ def plot_compare(
     labels: Sequence[str] | None = None,
     inflated: OccupancyGrid | float | None = None,
 ) -> Figure:
-    """Several queries on one grid side by side, one panel per Path (e.g. Dijkstra vs A*)."""
+    """Several queries on one grid side by side, one panel per Path (e.g. Dijkstra vs A*).
+
+    Each panel is a subfigure with its own legend below it (its explored count and path length);
+    what all panels share (start, goal, cell colours) is in one legend at the bottom.
+    """
     paths = list(paths)
     if not paths:
         raise ConfigError("plot_compare needs at least one Path, got none")
     if labels is not None and len(labels) != len(paths):
         raise ConfigError(f"labels must have one entry per path ({len(paths)}), got {len(labels)}")
-    aspect = grid.rows / grid.cols
-    fig = new_figure(figsize=(4.2 * len(paths), max(3.0, 4.2 * aspect + 0.6)))
-    axes = fig.subplots(1, len(paths), sharex=True, sharey=True, squeeze=False)[0]
-    for i, (ax, path) in enumerate(zip(axes, paths, strict=True)):
+    infl = resolve_inflation(grid, inflated)
+    x0, x1, y0, y1 = known_extent(grid)
+    panel = 4.4
+    fig = new_figure(figsize=(panel * len(paths), (panel - 0.7) * (y1 - y0) / (x1 - x0) + 1.9))
+    subfigs = fig.subfigures(1, len(paths), squeeze=False)[0]
+    first: Axes | None = None
+    shared: list[Artist] = []
+    for i, (sub, path) in enumerate(zip(subfigs, paths, strict=True)):
+        ax = sub.add_subplot()
+        if first is None:
+            first = ax
+        else:
+            ax.sharex(first)
+            ax.sharey(first)
         title = search_title(path) if labels is None else f"{labels[i]}\n{search_title(path)}"
-        artists = draw_search(ax, grid, path, inflated, title, legend=False)
-    handles = [artists[k] for k in ("explored", "path", "start", "goal")]
-    fig.legend(
-        handles=[*handles, *grid_legend_handles(grid, inflated)],
-        loc="outside lower center",
-        ncols=len(handles) + 3,
-        fontsize=8,
-    )
-    return fig
+        artists = draw_search(ax, grid, path, infl, title, legend=False)
+        own, shared = artists["handles"][:2], artists["handles"][2:]
+        sub.legend(handles=own, loc="outside lower center", fontsize=LEGEND_FONTSIZE,
+                   frameon=False)
+    fig.legend(handles=shared, loc="outside lower center", ncols=min(len(shared), 6),
+               fontsize=LEGEND_FONTSIZE, frameon=False)
+    return fit_to_content(fig)
 
 
 # ----------------------------------------------------------------- runs
@@ -419,7 +559,9 @@ class RunArtists:
         self.samples = None
         if show_samples:
             cmap = colormaps["plasma_r"].with_extremes(bad=(0.6, 0.6, 0.6, 0.4))
-            self.samples = LineCollection([], cmap=cmap, lw=0.6, alpha=0.5, zorder=2.5)
+            self.samples = LineCollection(
+                [], cmap=cmap, lw=0.6, alpha=0.5, zorder=2.5, label="DWA samples (by cost)"
+            )
             ax.add_collection(self.samples, autolim=False)
 
         self.initial_path = None
@@ -448,7 +590,9 @@ class RunArtists:
         (self.driven,) = ax.plot([], [], "-", color=TRACE_COLOR, lw=1.8, zorder=6, label="driven")
         gx, gy = float(trace.goal[0]), float(trace.goal[1])
         tol = _circle((gx, gy), max(trace.goal_tolerance, 0.0))
-        (self.goal_tol,) = ax.plot(tol[:, 0], tol[:, 1], ":", color=GOAL_COLOR, lw=1.0, zorder=4)
+        (self.goal_tol,) = ax.plot(
+            tol[:, 0], tol[:, 1], ":", color=GOAL_COLOR, lw=1.0, zorder=4, label="goal tolerance"
+        )
         (self.goal,) = ax.plot(gx, gy, "*", color="gold", mec="k", ms=13, zorder=7, label="goal")
         sx, sy = float(trace.start[0]), float(trace.start[1])
         (self.start,) = ax.plot(sx, sy, "o", color="tab:green", ms=6, zorder=7, label="start")
@@ -486,7 +630,42 @@ class RunArtists:
             for artist in (self.path, self.queue, self.subgoal):
                 artist.set_label("_nolegend_")
         if legend:
-            ax.legend(loc="upper left", fontsize=6, framealpha=0.7, ncols=2)
+            legend_outside(ax, self.legend_handles())
+
+    def legend_handles(self, step: int | None = None) -> list[Artist]:
+        """Legend entries for what is drawn at ``step`` (None: at any step, as an animation
+        shows): the run's artists that have data, then obstacles and map cells."""
+        drawn = [
+            self.initial_path, self.path, self.queue, self.subgoal, self.samples,
+            self.predicted, self.driven, self.robot, self.sensor, self.start, self.goal,
+            self.goal_tol,
+        ]
+        handles: list[Artist] = [
+            a for a in drawn
+            if a is not None and not a.get_label().startswith("_")
+            and (step is None or _has_data(a))
+        ]
+        marker = "o" if self.trace.obstacle_radius > 0 else "s"
+
+        def obstacle(color: str, label: str, alpha: float = 1.0) -> Line2D:
+            return Line2D([], [], ls="", marker=marker, ms=7, mew=0, color=color, alpha=alpha,
+                          label=label)
+
+        if self.known is not None:
+            handles.append(obstacle(KNOWN_COLOR, "known obstacle"))
+        if self.unknown is not None:
+            seen = self.unknown_sensed
+            sensed = seen >= 0 if step is None else (seen >= 0) & (seen <= step)
+            unsensed = seen != 0 if step is None else ~sensed
+            if sensed.any():
+                handles.append(obstacle(UNKNOWN_COLOR, "unknown obstacle, sensed"))
+            if unsensed.any():
+                handles.append(
+                    obstacle(UNKNOWN_COLOR, "unknown obstacle, not yet sensed", UNSENSED_ALPHA)
+                )
+        if isinstance(self.trace.grid, OccupancyGrid):
+            handles += grid_legend_handles(self.trace.grid)
+        return handles
 
     @property
     def last_step(self) -> int:
@@ -544,6 +723,15 @@ class RunArtists:
         self.samples.set_array(np.where(finite, cost, np.nan))
 
 
+def _has_data(artist: Artist) -> bool:
+    """Whether a run artist shows anything (a line with points, samples with segments)."""
+    if isinstance(artist, Line2D):
+        return len(artist.get_xdata()) > 0
+    if isinstance(artist, LineCollection):
+        return len(artist.get_segments()) > 0
+    return True
+
+
 def draw_run(
     ax: Axes,
     trace: Trace,
@@ -556,10 +744,13 @@ def draw_run(
     Known obstacles solid; unknown ones faint until sensed, solid after; the latest global path;
     the current sub-goal and remaining queue; DWA's chosen prediction (and all samples coloured by
     cost if ``show_samples``); the sensor range; the robot footprint with a heading arrow; the
-    driven trace; the goal with its tolerance circle. Returns the :class:`RunArtists`.
+    driven trace; the goal with its tolerance circle. With ``legend`` the legend (entries for
+    what this step shows) goes right of the axes. Returns the :class:`RunArtists`.
     """
-    artists = RunArtists(ax, trace, show_samples=show_samples, legend=legend)
+    artists = RunArtists(ax, trace, show_samples=show_samples, legend=False)
     artists.update(step)
+    if legend:
+        legend_outside(ax, artists.legend_handles(artists.last_step if step is None else step))
     return artists
 
 
@@ -581,7 +772,9 @@ def plot_run(trace: Trace) -> Figure:
     ax_map = fig.add_subplot(grid[:, 0])
     ax_v = fig.add_subplot(grid[0, 1])
     ax_w = fig.add_subplot(grid[1, 1], sharex=ax_v)
-    draw_run(ax_map, trace)
+    artists = draw_run(ax_map, trace, legend=False)
+    fig.legend(handles=artists.legend_handles(artists.last_step), loc="outside lower center",
+               ncols=4, fontsize=LEGEND_FONTSIZE, frameon=False)
     twists = np.asarray(trace.twists, dtype=float).reshape(-1, 2)
     t = np.asarray(trace.times, dtype=float)[: len(twists)]
     ax_v.plot(t, twists[: len(t), 0], color="tab:blue")
@@ -592,7 +785,22 @@ def plot_run(trace: Trace) -> Figure:
     ax_w.set_xlabel("time [s]")
     ax_w.grid(True, alpha=0.3)
     fig.suptitle(run_title(trace), color=OUTCOME_COLORS.get(trace.outcome, "k"))
-    return fig
+    return fit_to_content(fig)
+
+
+def _union_bounds(traces: Sequence[Trace]) -> tuple[float, float, float, float]:
+    """The smallest (xmin, xmax, ymin, ymax) holding every run's :func:`run_bounds`."""
+    boxes = np.array([run_bounds(tr) for tr in traces])
+    return (float(boxes[:, 0].min()), float(boxes[:, 1].max()),
+            float(boxes[:, 2].min()), float(boxes[:, 3].max()))
+
+
+def _map_aspect(bounds: tuple[float, float, float, float]) -> float:
+    xmin, xmax, ymin, ymax = bounds
+    return (ymax - ymin) / max(xmax - xmin, 1e-9)
+
+
+MAX_LISTED_RUNS = 10
 
 
 def plot_trajectories(
@@ -600,7 +808,12 @@ def plot_trajectories(
     labels: Sequence[str] | None = None,
     ax: Axes | None = None,
 ) -> Figure:
-    """Overlay several runs' driven trajectories on the first run's map; outcomes in the legend."""
+    """Overlay several runs' driven trajectories on the first run's map; outcomes in the legend.
+
+    Up to :data:`MAX_LISTED_RUNS` runs each get a colour and a legend line (label, outcome,
+    time); more are coloured along a colour bar in run order, with one legend entry per outcome
+    (final positions: o reached, x otherwise), so a 100-run sweep stays readable.
+    """
     traces = list(traces)
     if not traces:
         raise ConfigError("plot_trajectories needs at least one Trace, got none")
@@ -608,48 +821,77 @@ def plot_trajectories(
         raise ConfigError(
             f"labels must have one entry per trace ({len(traces)}), got {len(labels)}"
         )
+    names = short_numbers(labels if labels is not None else [tr.name for tr in traces])
+    bounds = _union_bounds(traces)
+    own = ax is None
     if ax is None:
-        ax = new_figure(figsize=(6.5, 5.5)).add_subplot()
+        ax = new_figure(figsize=(7.0, 5.0 * _map_aspect(bounds) + 1.0)).add_subplot()
     base = traces[0]
-    xmin, xmax, ymin, ymax = run_bounds(base)
-    for tr in traces[1:]:
-        b = run_bounds(tr)
-        xmin, xmax, ymin, ymax = min(xmin, b[0]), max(xmax, b[1]), min(ymin, b[2]), max(ymax, b[3])
     if isinstance(base.grid, OccupancyGrid):
         draw_grid(ax, base.grid)
-    known = np.asarray(base.known_obstacles, dtype=float).reshape(-1, 2)
-    if len(known):
-        _obstacles(ax, known, base.obstacle_radius, facecolors=KNOWN_COLOR, zorder=2)
-    unknown = np.asarray(base.unknown_obstacles, dtype=float).reshape(-1, 2)
-    if len(unknown):
-        _obstacles(ax, unknown, base.obstacle_radius, facecolors=UNKNOWN_COLOR, zorder=2)
-    colors = [f"C{i % 10}" for i in range(len(traces))]
+    handles: list[Artist] = []
+    marker = "o" if base.obstacle_radius > 0 else "s"
+    for pts, color, label in (
+        (base.known_obstacles, KNOWN_COLOR, "known obstacle"),
+        (base.unknown_obstacles, UNKNOWN_COLOR, "unknown obstacle"),
+    ):
+        pts = np.asarray(pts, dtype=float).reshape(-1, 2)
+        if len(pts):
+            _obstacles(ax, pts, base.obstacle_radius, facecolors=color, zorder=2)
+            handles.append(Line2D([], [], ls="", marker=marker, ms=7, mew=0, color=color,
+                                  label=label))
+    many = len(traces) > MAX_LISTED_RUNS
+    cmap = colormaps["viridis"].resampled(len(traces))
+    colors = [cmap(i) if many else f"C{i}" for i in range(len(traces))]
+    runs: list[Artist] = []
     for i, tr in enumerate(traces):
         poses = np.asarray(tr.poses, dtype=float).reshape(-1, 3)
-        name = labels[i] if labels is not None else tr.name
         t = float(tr.times[-1]) if len(tr.times) else 0.0
-        ax.plot(
-            poses[:, 0],
-            poses[:, 1],
-            "-",
-            color=colors[i],
-            lw=1.6,
-            zorder=3,
-            label=f"{name}: {tr.outcome.value}, {t:.1f} s",
-        )
+        (line,) = ax.plot(poses[:, 0], poses[:, 1], "-", color=colors[i], lw=1.2 if many else 1.6,
+                          zorder=3, label=f"{names[i]}: {tr.outcome.value}, {t:.1f} s")
+        runs.append(line)
         if len(poses):
-            marker = "o" if tr.outcome == Outcome.REACHED else "x"
-            ax.plot(*poses[-1, :2], marker, color=colors[i], ms=7, zorder=4)
+            end = "o" if tr.outcome == Outcome.REACHED else "x"
+            ax.plot(*poses[-1, :2], end, color=colors[i], ms=7, zorder=4)
+    if many:
+        outcomes = [tr.outcome for tr in traces]
+        runs = [
+            Line2D([], [], ls="", marker="o" if o == Outcome.REACHED else "x", ms=7,
+                   color="0.35", label=f"end: {o.value} ({_runs(outcomes.count(o))})")
+            for o in dict.fromkeys(outcomes)
+        ]
+        _run_colorbar(ax, cmap, names)
     gx, gy = float(base.goal[0]), float(base.goal[1])
-    ax.plot(gx, gy, "*", color="gold", mec="k", ms=13, zorder=5, label="goal")
-    ax.plot(base.start[0], base.start[1], "o", color="tab:green", ms=6, zorder=5, label="start")
-    ax.set_xlim(xmin, xmax)
-    ax.set_ylim(ymin, ymax)
+    (goal,) = ax.plot(gx, gy, "*", color="gold", mec="k", ms=13, zorder=5, label="goal")
+    (start,) = ax.plot(base.start[0], base.start[1], "o", color="tab:green", ms=6, zorder=5,
+                       label="start")
+    ax.set_xlim(bounds[0], bounds[1])
+    ax.set_ylim(bounds[2], bounds[3])
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.legend(loc="best", fontsize=7, framealpha=0.8)
-    return _figure_of(ax)
+    grid_handles = grid_legend_handles(base.grid) if isinstance(base.grid, OccupancyGrid) else []
+    legend_outside(ax, [*runs, start, goal, *handles, *grid_handles])
+    return fit_to_content(_figure_of(ax)) if own else _figure_of(ax)
+
+
+def _runs(n: int) -> str:
+    return f"{n} run" if n == 1 else f"{n} runs"
+
+
+def _run_colorbar(ax: Axes, cmap: Any, names: Sequence[str]) -> None:
+    """A colour bar under ``ax`` mapping colour to run, a few runs named on it."""
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import BoundaryNorm
+
+    n = len(names)
+    norm = BoundaryNorm(np.arange(n + 1) - 0.5, n)
+    bar = _figure_of(ax).colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=ax,
+                                  location="bottom", shrink=0.9, aspect=40, pad=0.02)
+    ticks = np.unique(np.linspace(0, n - 1, min(n, 5)).round().astype(int))
+    bar.set_ticks(ticks, labels=[names[i] for i in ticks], fontsize=LEGEND_FONTSIZE - 1)
+    bar.minorticks_off()
+    bar.set_label("run (colour of its trajectory)", fontsize=LEGEND_FONTSIZE)
 
 
 def plot_panels(
@@ -657,7 +899,12 @@ def plot_panels(
     titles: Sequence[str] | None = None,
     ncols: int | None = None,
 ) -> Figure:
-    """A grid of small panels, one per run (final state), titled with ``titles`` or the outcome."""
+    """A grid of small panels, one per run (final state), titled with ``titles`` or the outcome.
+
+    All panels share one view (the union of the runs' bounds), so they compare at one scale;
+    axis labels and ticks are on the outer panels, one legend below the grid. Numbers in the
+    titles are shortened (see :func:`groundnav.viz.labels.short_numbers`).
+    """
     traces = list(traces)
     if not traces:
         raise ConfigError("plot_panels needs at least one Trace, got none")
@@ -670,26 +917,37 @@ def plot_panels(
         ncols = math.ceil(math.sqrt(n))
     if isinstance(ncols, bool) or not isinstance(ncols, int) or ncols < 1:
         raise ConfigError(f"ncols must be a positive integer or None, got {ncols!r}")
+    names = short_numbers(titles if titles is not None else [tr.name for tr in traces])
     ncols = min(ncols, n)
     nrows = math.ceil(n / ncols)
-    fig = new_figure(figsize=(3.2 * ncols, 3.0 * nrows))
-    axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
-    for i, ax in enumerate(axes):
+    bounds = _union_bounds(traces)
+    side = 3.0 if n <= 16 else 2.4
+    fig = new_figure(figsize=(side * ncols + 0.6, (side * _map_aspect(bounds) + 0.5) * nrows + 1.2))
+    fig.set_layout_engine("compressed")  # equal-aspect panels: no white bands between rows
+    # one view set on every panel, not sharex/sharey: sharing links all panels (quadratic cost)
+    axes = fig.subplots(nrows, ncols, squeeze=False)
+    legend: dict[str, Artist] = {}
+    for i, ax in enumerate(axes.ravel()):
         if i >= n:
             ax.remove()
             continue
         tr = traces[i]
-        draw_run(ax, tr, legend=False)
+        artists = draw_run(ax, tr, legend=False)
+        for h in artists.legend_handles(artists.last_step):
+            legend.setdefault(h.get_label(), h)
         t = float(tr.times[-1]) if len(tr.times) else 0.0
-        title = titles[i] if titles is not None else tr.name
-        ax.set_title(
-            f"{title}\n{tr.outcome.value}, {t:.1f} s",
-            fontsize=8,
-            color=OUTCOME_COLORS.get(tr.outcome, "k"),
-        )
-        ax.tick_params(labelsize=6)
-        ax.set_xlabel("")
-        ax.set_ylabel("")
+        ax.set_title(f"{names[i]}\n{tr.outcome.value}, {t:.1f} s", fontsize=LEGEND_FONTSIZE - 1,
+                     color=OUTCOME_COLORS.get(tr.outcome, "k"))
+        ax.set_xlim(bounds[0], bounds[1])
+        ax.set_ylim(bounds[2], bounds[3])
+        ax.tick_params(labelsize=LEGEND_FONTSIZE - 2)
+        row, col = divmod(i, ncols)
+        last_in_column = i + ncols >= n
+        ax.set_xlabel("x [m]" if last_in_column else "", fontsize=LEGEND_FONTSIZE)
+        ax.set_ylabel("y [m]" if col == 0 else "", fontsize=LEGEND_FONTSIZE)
+        ax.tick_params(labelbottom=last_in_column, labelleft=col == 0)
+    fig.legend(handles=list(legend.values()), loc="outside lower center",
+               ncols=min(len(legend), max(3, ncols)), fontsize=LEGEND_FONTSIZE, frameon=False)
     return fig
 
 
