@@ -543,3 +543,21 @@ def test_hundred_run_overlay_lays_out() -> None:
     bar_labels = [t.get_text() for t in fig.axes[1].get_xticklabels()]
     assert bar_labels[0] == "predict_time=1" and "predict_time=1.505" in bar_labels
     assert_readable(fig)
+
+
+def test_benchmark_figures_keep_legends_off_the_data() -> None:
+    from groundnav.viz.plot import plot_barn, plot_movingai
+
+    rows = [{"planner": p, "optimal": 10.0 * k, "expanded": 50 * k * (i + 1)}
+            for i, p in enumerate(("dijkstra", "astar")) for k in range(1, 20)]
+    fig = plot_movingai(rows)
+    assert legend_texts(fig.axes[0].get_legend()) == ["dijkstra", "astar"]
+    assert_readable(fig)
+    per = [{"world": w, "outcome": "reached" if w % 7 else "collision", "time": 8.0 + w % 3,
+            "t_opt": 5.0, "score": 0.3 if w % 7 else 0.0} for w in range(40)]
+    totals = {"per_world": per, "robot": "jackal", "objective": "ros", "successes": 34,
+              "worlds": 40, "mean_score": 0.255}
+    fig = plot_barn(totals)
+    texts = legend_texts(fig.axes[0].get_legend())
+    assert texts == ["collision", "reached", "t_opt", "2 t_opt"]  # outcomes in world order
+    assert_readable(fig)

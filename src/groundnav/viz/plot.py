@@ -195,7 +195,7 @@ def plot_movingai(rows: Sequence[dict]) -> Figure:
     ax.set_xlabel("optimal path length [cells]")
     ax.set_ylabel("expanded nodes")
     ax.set_title("MovingAI: expanded nodes vs path length")
-    ax.legend(fontsize=8)
+    legend_outside(ax, ax.get_legend_handles_labels()[0], markerscale=2.0)
     ax.grid(True, alpha=0.3)
     return fig
 
@@ -219,7 +219,7 @@ def plot_barn(totals: dict) -> Figure:
     )
     outcomes = list(dict.fromkeys(r["outcome"] for r in per))
     handles = [Patch(color=OUTCOME_COLORS.get(o, "k"), label=o) for o in outcomes]
-    ax_t.legend(handles=handles + ax_t.get_legend_handles_labels()[0], fontsize=7, ncol=3)
+    legend_outside(ax_t, handles + ax_t.get_legend_handles_labels()[0])
     ax_t.grid(True, axis="y", alpha=0.3)
     ax_s.bar(x, [r["score"] for r in per], color=colors, width=0.8)
     ax_s.axhline(0.5, color="0.5", lw=0.8, ls=":")

@@ -543,7 +543,7 @@ def plot_panels(
     nrows = math.ceil(n / ncols)
     bounds = _union_bounds(traces)
     side = 3.0 if n <= 16 else 2.4
-    fig = new_figure(figsize=(side * ncols + 0.6, (side * _map_aspect(bounds) + 0.5) * nrows + 1.2))
+    fig = new_figure(figsize=(side * ncols + 0.6, (side * _map_aspect(bounds) + 0.4) * nrows + 1.0))
     fig.set_layout_engine("compressed")  # equal-aspect panels: no white bands between rows
     # one view set on every panel, not sharex/sharey: sharing links all panels (quadratic cost)
     axes = fig.subplots(nrows, ncols, squeeze=False)
