@@ -561,3 +561,28 @@ def test_benchmark_figures_keep_legends_off_the_data() -> None:
     texts = legend_texts(fig.axes[0].get_legend())
     assert texts == ["collision", "reached", "t_opt", "2 t_opt"]  # outcomes in world order
     assert_readable(fig)
+
+
+def _edge_is_blank(frame: np.ndarray, width: int = 2) -> bool:
+    """Whether a frame's outer ``width`` pixels are all white: nothing drawn is cut off."""
+    edges = [frame[:width], frame[-width:], frame[:, :width], frame[:, -width:]]
+    return all((e >= 250).all() for e in edges)
+
+
+def test_animation_frames_hold_their_legend_and_title(grid: OccupancyGrid, tmp_path) -> None:
+    dwa_alone = make_trace(steps=6, samples=False)  # laid out like dwa-field, which clipped
+    dwa_alone.global_paths, dwa_alone.grid, dwa_alone.obstacle_radius = [], None, 0.0
+    dwa_alone.known_obstacles = np.array([[-1.0, -1.0], [5.0, 4.0], [9.0, 11.0], [15.0, 15.0]])
+    dwa_alone.unknown_obstacles = np.zeros((0, 2))
+    dwa_alone.unknown_sensed_step = np.zeros(0, dtype=int)
+    dwa_alone.robot_radius, dwa_alone.sensor_range, dwa_alone.goal_tolerance = 1.0, 5.0, 1.0
+    outs = [
+        animate_run(make_trace(steps=6, samples=False), tmp_path / "run.gif", max_frames=3),
+        animate_run(dwa_alone, tmp_path / "dwa.gif", max_frames=3),
+        animate_search(grid, make_path(grid), tmp_path / "search.gif", inflated=0.5, max_frames=3),
+    ]
+    for out in outs:
+        with Image.open(out) as im:
+            assert im.size[0] % 2 == 0 and im.size[1] % 2 == 0
+            im.seek(im.n_frames - 1)
+            assert _edge_is_blank(np.asarray(im.convert("RGB")))
