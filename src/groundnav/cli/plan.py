@@ -187,14 +187,14 @@ def plan(
         from groundnav.viz.plot import plot_compare, plot_search, save_figure
 
         fig = (plot_compare(result.grid, result.paths, labels=result.labels,
-                            inflated=result.inflated) if compare
-               else plot_search(result.grid, result.paths[0], inflated=result.inflated))
+                            inflated=result.robot_radius) if compare
+               else plot_search(result.grid, result.paths[0], inflated=result.robot_radius))
         save_figure(fig, plot)
         note(f"wrote {plot}", quiet)
     if animate:
         from groundnav.viz.animate import animate_search
 
-        animate_search(result.grid, result.paths[0], animate, inflated=result.inflated)
+        animate_search(result.grid, result.paths[0], animate, inflated=result.robot_radius)
         note(f"wrote {animate}", quiet)
 
 

@@ -28,12 +28,12 @@ def run_demo(out: str | FsPath, mp4: bool = False, log: Callable[[str], None] = 
     log("two-walls: Dijkstra, A* w=0, 1, 3")
     specs = [("dijkstra", 0.0), ("astar", 0.0), ("astar", 1.0), ("astar", 3.0)]
     res = compare_planners(scenario_problem(get_scenario("two-walls")), specs)
-    save_figure(plot_compare(res.grid, res.paths, labels=res.labels, inflated=res.inflated),
+    save_figure(plot_compare(res.grid, res.paths, labels=res.labels, inflated=res.robot_radius),
                 out / "two-walls-compare.png")
-    save_figure(plot_search(res.grid, res.paths[2], inflated=res.inflated),
+    save_figure(plot_search(res.grid, res.paths[2], inflated=res.robot_radius),
                 out / "two-walls-astar.png")
     animate_search(res.grid, res.paths[2], out / "two-walls-astar-search.gif",
-                   inflated=res.inflated)
+                   inflated=res.robot_radius)
     lines += [
         "## 1. Grid planning on two-walls",
         "",
