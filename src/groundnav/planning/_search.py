@@ -7,7 +7,11 @@ row-major grid padded with a one-cell blocked border (no bounds checks), with an
 heap (decrease-key) keyed by a single float, on preallocated arrays, so a query allocates nothing
 per node. Work buffers live in a per-thread :class:`Workspace` and are reused between queries of
 the same grid size; the kernels reset only the cells they touched, so a short query on a big grid
-costs O(expanded), not O(cells).
+costs O(expanded), not O(cells). The two kernels share the heap, heuristic and tie-break through
+``inline="always"`` helpers (numba inlines them into each kernel's IR, so there is no call per
+node; benchmarks/bench_planning.py measured the main kernel no slower than its former
+hand-inlined copy). The pop stays ``size -= 1`` plus :func:`_sift_down` in each kernel: a helper
+that returned the new size measured 25-40 % slower.
 
 Cost model (see DESIGN.md "Grid search"): straight step = resolution, diagonal step =
 resolution*sqrt(2); without corner cutting a diagonal step needs both orthogonal side cells free
@@ -20,6 +24,7 @@ Compiled with numba ``@njit(cache=True)`` (numba.readthedocs.io, "Compiling Pyth
 
 from __future__ import annotations
 
+import math
 import threading
 from dataclasses import dataclass
 
@@ -34,6 +39,102 @@ _TIE = 1e-9
 # Neighbour moves (row, col): the 4 orthogonal moves first, then the 4 diagonals.
 _DR = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
 _DC = np.array([0, 0, 1, -1, 1, -1, 1, -1], dtype=np.int64)
+# Octile heuristic: max(dx, dy) + (sqrt(2) - 1) * min(dx, dy).
+_OCT = math.sqrt(2.0) - 1.0
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _heuristic(dx, dy, hw, octile):  # pragma: no cover - compiled
+    """``hw`` times the octile (8-connected) or Manhattan distance of a (dx, dy) >= 0 offset."""
+    if not octile:
+        return hw * (dx + dy)
+    if dx > dy:
+        return hw * (dx + _OCT * dy)
+    return hw * (dy + _OCT * dx)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _sift_down(heap_node, heap_f, pos, size, node, f):  # pragma: no cover - compiled
+    """Put ``node`` with key ``f`` at the root of the 4-ary heap of ``size`` entries (children
+    of slot i: 4i+1 .. 4i+4) and sift it down; the root's old entry is dropped."""
+    i = 0
+    while True:
+        child = 4 * i + 1
+        if child >= size:
+            break
+        cf = heap_f[child]
+        end = min(child + 4, size)
+        for j in range(child + 1, end):
+            if heap_f[j] < cf:
+                cf = heap_f[j]
+                child = j
+        if cf < f:
+            cn = heap_node[child]
+            heap_node[i] = cn
+            heap_f[i] = cf
+            pos[cn] = i
+            i = child
+        else:
+            break
+    heap_node[i] = node
+    heap_f[i] = f
+    pos[node] = i
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _slot(pos, g, node, ng, size):  # pragma: no cover - compiled
+    """Heap slot at which ``node`` takes cost ``ng``: its own slot if open and improved, the end
+    (``size``) if unseen, -1 if closed or not improved."""
+    p = pos[node]
+    if p >= 0:
+        return p if ng < g[node] else -1
+    return -1 if p == -1 else size
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _sift_up(heap_node, heap_f, pos, i, node, f):  # pragma: no cover - compiled
+    """Put ``node`` with key ``f`` at heap slot ``i`` (a new end slot or its own, decreased)."""
+    while i > 0:
+        up = (i - 1) >> 2
+        uf = heap_f[up]
+        if f < uf:
+            un = heap_node[up]
+            heap_node[i] = un
+            heap_f[i] = uf
+            pos[un] = i
+            i = up
+        else:
+            break
+    heap_node[i] = node
+    heap_f[i] = f
+    pos[node] = i
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _begin(start, goal, width, weight, resolution, octile, ints, floats):  # pragma: no cover
+    """Put ``start`` on the empty heap; returns the search constants: move offsets, whether the
+    heuristic is on, the goal's row and column, the heuristic's scale and the g factor of the key."""
+    use_h = weight > 0.0 and goal >= 0
+    gr = 0
+    gc = 0
+    if goal >= 0:
+        gr = goal // width
+        gc = goal - gr * width
+    hw = weight * resolution
+    tie = 1.0 - _TIE if use_h else 1.0
+    off = np.empty(8, dtype=np.int64)
+    for k in range(8):
+        off[k] = _DR[k] * width + _DC[k]
+    floats[0, start] = 0.0
+    ints[0, start] = -1
+    h0 = 0.0
+    if use_h:
+        sr = start // width
+        h0 = _heuristic(abs(start - sr * width - gc), abs(sr - gr), hw, octile)
+    ints[2, 0] = start
+    floats[1, 0] = h0
+    ints[1, start] = 0
+    return off, use_h, gr, gc, hw, tie
 
 
 @njit(cache=True, nogil=True)
@@ -50,7 +151,7 @@ def _best_first(
     reset,  # restore pos to -2 on every touched cell before returning
     ints,  # int32[5, N]: parent, pos, heap_node, order (out), path (out)
     floats,  # float64[2, N]: g, heap key
-):
+):  # pragma: no cover - compiled
     """Search from ``start``; returns (found, goal cost, expanded count, path length).
 
     The blocked border makes every neighbour index valid, so there are no bounds checks.
@@ -65,33 +166,10 @@ def _best_first(
     heap_f = floats[1]  # key = f - _TIE * g: equal f is broken towards larger g
     straight = resolution
     diag = resolution * np.sqrt(2.0)
-    oct_k = np.sqrt(2.0) - 1.0
-    use_h = weight > 0.0 and goal >= 0
-    gr = 0
-    gc = 0
-    if goal >= 0:
-        gr = goal // width
-        gc = goal - gr * width
-    hw = weight * resolution
-    tie = 1.0 - _TIE if use_h else 1.0
-    off = np.empty(8, dtype=np.int64)
-    for k in range(8):
-        off[k] = _DR[k] * width + _DC[k]
-
-    g[start] = 0.0
-    parent[start] = -1
-    h0 = 0.0
-    if use_h:
-        sr = start // width
-        dy = abs(sr - gr)
-        dx = abs(start - sr * width - gc)
-        if connectivity == 8:
-            h0 = hw * (max(dx, dy) + oct_k * min(dx, dy))
-        else:
-            h0 = hw * (dx + dy)
-    heap_node[0] = start
-    heap_f[0] = h0
-    pos[start] = 0
+    octile = connectivity == 8
+    off, use_h, gr, gc, hw, tie = _begin(
+        start, goal, width, weight, resolution, octile, ints, floats
+    )
     size = 1
     n_exp = 0
     found = False
@@ -101,33 +179,8 @@ def _best_first(
         gn = g[node]
         pos[node] = -1
         size -= 1
-        if size > 0:
-            # move the last entry to the root and sift it down
-            ln = heap_node[size]
-            lf = heap_f[size]
-            i = 0
-            while True:
-                child = 4 * i + 1  # 4-ary heap: children 4i+1 .. 4i+4
-                if child >= size:
-                    break
-                cf = heap_f[child]
-                last = min(child + 4, size)
-                for j in range(child + 1, last):
-                    if heap_f[j] < cf:
-                        cf = heap_f[j]
-                        child = j
-                if cf < lf:
-                    cn = heap_node[child]
-                    heap_node[i] = cn
-                    heap_f[i] = cf
-                    pos[cn] = i
-                    i = child
-                else:
-                    break
-            heap_node[i] = ln
-            heap_f[i] = lf
-            pos[ln] = i
-
+        if size > 0:  # the last entry replaces the root
+            _sift_down(heap_node, heap_f, pos, size, heap_node[size], heap_f[size])
         r = node // width
         c = node - r * width
         order[n_exp] = (r - 1) * cols + c - 1
@@ -148,44 +201,17 @@ def _best_first(
                 ng = gn + diag
             else:
                 ng = gn + straight
-            p = pos[nb]
-            if p >= 0:
-                if ng >= g[nb]:
-                    continue  # no improvement
-            elif p == -1:
-                continue  # closed
-            else:
-                p = size
+            p = _slot(pos, g, nb, ng, size)
+            if p < 0:
+                continue
+            if p == size:
                 size += 1
             g[nb] = ng
             parent[nb] = node
             f = ng * tie
             if use_h:
-                dy = abs(r + _DR[k] - gr)
-                dx = abs(c + _DC[k] - gc)
-                if connectivity == 8:
-                    if dx > dy:
-                        f += hw * (dx + oct_k * dy)
-                    else:
-                        f += hw * (dy + oct_k * dx)
-                else:
-                    f += hw * (dx + dy)
-            # sift up from p (new entry at the end, or decrease-key in place)
-            i = p
-            while i > 0:
-                up = (i - 1) >> 2
-                uf = heap_f[up]
-                if f < uf:
-                    un = heap_node[up]
-                    heap_node[i] = un
-                    heap_f[i] = uf
-                    pos[un] = i
-                    i = up
-                else:
-                    break
-            heap_node[i] = nb
-            heap_f[i] = f
-            pos[nb] = i
+                f += _heuristic(abs(c + _DC[k] - gc), abs(r + _DR[k] - gr), hw, octile)
+            _sift_up(heap_node, heap_f, pos, p, nb, f)
 
     if reset:
         for i in range(size):
@@ -224,7 +250,7 @@ def _zone_first(
     approach,  # whether approach-phase nodes exist (the goal is in the zone)
     ints,  # int32[5, 2n]: parent, pos, heap_node, order (out), path (out)
     floats,  # float64[2, 2n]: g, heap key
-):
+):  # pragma: no cover - compiled
     """Best-first search on the (cell, phase) product graph; returns like :func:`_best_first`.
 
     Node ``layer * n + cell``: layer 0 holds the escape phase (zone cells) and the free phase
@@ -246,33 +272,10 @@ def _zone_first(
     heap_f = floats[1]
     straight = resolution
     diag = resolution * np.sqrt(2.0)
-    oct_k = np.sqrt(2.0) - 1.0
-    use_h = weight > 0.0 and goal >= 0
-    gr = 0
-    gc = 0
-    if goal >= 0:
-        gr = goal // width
-        gc = goal - gr * width
-    hw = weight * resolution
-    tie = 1.0 - _TIE if use_h else 1.0
-    off = np.empty(8, dtype=np.int64)
-    for k in range(8):
-        off[k] = _DR[k] * width + _DC[k]
-
-    g[start] = 0.0
-    parent[start] = -1
-    h0 = 0.0
-    if use_h:
-        sr = start // width
-        dy = abs(sr - gr)
-        dx = abs(start - sr * width - gc)
-        if connectivity == 8:
-            h0 = hw * (max(dx, dy) + oct_k * min(dx, dy))
-        else:
-            h0 = hw * (dx + dy)
-    heap_node[0] = start
-    heap_f[0] = h0
-    pos[start] = 0
+    octile = connectivity == 8
+    off, use_h, gr, gc, hw, tie = _begin(
+        start, goal, width, weight, resolution, octile, ints, floats
+    )
     size = 1
     n_exp = 0
     found = False
@@ -283,32 +286,8 @@ def _zone_first(
         gn = g[node]
         pos[node] = -1
         size -= 1
-        if size > 0:
-            ln = heap_node[size]
-            lf = heap_f[size]
-            i = 0
-            while True:
-                child = 4 * i + 1
-                if child >= size:
-                    break
-                cf = heap_f[child]
-                end = min(child + 4, size)
-                for j in range(child + 1, end):
-                    if heap_f[j] < cf:
-                        cf = heap_f[j]
-                        child = j
-                if cf < lf:
-                    cn = heap_node[child]
-                    heap_node[i] = cn
-                    heap_f[i] = cf
-                    pos[cn] = i
-                    i = child
-                else:
-                    break
-            heap_node[i] = ln
-            heap_f[i] = lf
-            pos[ln] = i
-
+        if size > 0:  # the last entry replaces the root
+            _sift_down(heap_node, heap_f, pos, size, heap_node[size], heap_f[size])
         order[n_exp] = node
         n_exp += 1
         layer = node // n
@@ -354,43 +333,17 @@ def _zone_first(
             else:
                 ng = gn + straight
             nid = to * n + nb
-            p = pos[nid]
-            if p >= 0:
-                if ng >= g[nid]:
-                    continue
-            elif p == -1:
+            p = _slot(pos, g, nid, ng, size)
+            if p < 0:
                 continue
-            else:
-                p = size
+            if p == size:
                 size += 1
             g[nid] = ng
             parent[nid] = node
             f = ng * tie
             if use_h:
-                dy = abs(r + _DR[k] - gr)
-                dx = abs(c + _DC[k] - gc)
-                if connectivity == 8:
-                    if dx > dy:
-                        f += hw * (dx + oct_k * dy)
-                    else:
-                        f += hw * (dy + oct_k * dx)
-                else:
-                    f += hw * (dx + dy)
-            i = p
-            while i > 0:
-                up = (i - 1) >> 2
-                uf = heap_f[up]
-                if f < uf:
-                    un = heap_node[up]
-                    heap_node[i] = un
-                    heap_f[i] = uf
-                    pos[un] = i
-                    i = up
-                else:
-                    break
-            heap_node[i] = nid
-            heap_f[i] = f
-            pos[nid] = i
+                f += _heuristic(abs(c + _DC[k] - gc), abs(r + _DR[k] - gr), hw, octile)
+            _sift_up(heap_node, heap_f, pos, p, nid, f)
 
     for i in range(size):
         pos[heap_node[i]] = -2
