@@ -112,8 +112,8 @@ def _sift_up(heap_node, heap_f, pos, i, node, f):  # pragma: no cover - compiled
 
 @njit(cache=True, nogil=True, inline="always")
 def _begin(start, goal, width, weight, resolution, octile, ints, floats):  # pragma: no cover
-    """Put ``start`` on the empty heap; returns the search constants: move offsets, whether the
-    heuristic is on, the goal's row and column, the heuristic's scale and the g factor of the key."""
+    """Put ``start`` on the empty heap; returns the search constants: move offsets, whether
+    the heuristic is on, the goal's row and column, the heuristic's scale, the key's g factor."""
     use_h = weight > 0.0 and goal >= 0
     gr = 0
     gc = 0
