@@ -228,3 +228,62 @@ def test_from_ascii_errors_name_the_line() -> None:
         OccupancyGrid.from_ascii("..x\n")
     with pytest.raises(MapError, match="empty"):
         OccupancyGrid.from_ascii("\n\n")
+
+
+# ----------------------------------------------------------------- immutability and memoising
+def test_arrays_are_private_and_stay_read_only() -> None:
+    occ = random_occupancy(3, (6, 7), 0.3)
+    grid = OccupancyGrid(occ, unknown=np.zeros_like(occ))
+    occ[:] = ~occ  # the caller's array is copied, not shared
+    assert not np.array_equal(grid.occupied, occ)
+    for a in (grid.occupied, grid.unknown):
+        with pytest.raises(ValueError):
+            a[0, 0] = True
+        with pytest.raises(ValueError):
+            a.setflags(write=True)  # a view of a read-only base cannot be made writeable
+
+
+def test_distance_field_and_inflated_are_memoised() -> None:
+    grid = OccupancyGrid(random_occupancy(4, (9, 8), 0.2), resolution=0.5)
+    field = grid.distance_field()
+    assert grid.distance_field() is field
+    np.testing.assert_allclose(field, brute_distance(grid.occupied, 0.5), atol=1e-12)
+    with pytest.raises(ValueError):
+        field.setflags(write=True)
+    big = grid.inflated(1.0)
+    assert grid.inflated(1.0) is big
+    assert grid.inflated(0.5) is not big
+    np.testing.assert_array_equal(big.occupied, field <= 1.0 + 1e-9)
+    assert OccupancyGrid(grid.occupied, 0.5).inflated(1.0) is not big  # per grid object
+
+
+def test_derived_is_bounded_and_keeps_the_first_value() -> None:
+    from groundnav.grid import MAX_DERIVED
+
+    grid = OccupancyGrid(np.zeros((2, 2), dtype=bool))
+    calls: list[int] = []
+
+    def make(i: int):
+        calls.append(i)
+        return object()
+
+    first = grid.derived(0, lambda: make(0))
+    assert grid.derived(0, lambda: make(99)) is first and calls == [0]
+    for i in range(1, MAX_DERIVED + 1):
+        grid.derived(i, lambda i=i: make(i))
+    grid.derived(0, lambda: make(0))  # the oldest (key 0) was dropped: computed again
+    assert calls == [0, *range(1, MAX_DERIVED + 1), 0]
+
+
+def test_pickle_does_not_ship_memoised_values() -> None:
+    import pickle
+
+    grid = OccupancyGrid(random_occupancy(5, (40, 40), 0.1), resolution=0.25)
+    size = len(pickle.dumps(grid))
+    grid.distance_field()
+    grid.inflated(0.5)
+    assert len(pickle.dumps(grid)) == size
+    copy = pickle.loads(pickle.dumps(grid))
+    np.testing.assert_array_equal(copy.occupied, grid.occupied)
+    np.testing.assert_array_equal(copy.distance_field(), grid.distance_field())
+    assert copy.inflated(0.5) is copy.inflated(0.5)

@@ -8,8 +8,9 @@ of cell (0, 0); ``world_to_cell`` floors, ``cell_to_world`` returns cell centres
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Hashable, Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Any, TypeVar
 
 import numpy as np
 from scipy import ndimage
@@ -22,6 +23,18 @@ FREE_CHARS = frozenset(".SG ")
 
 _EPS = 1e-9
 
+#: Most values a grid memoises (distance field, inflated grids, planners' derived arrays); the
+#: oldest is dropped beyond it.
+MAX_DERIVED = 16
+
+_T = TypeVar("_T")
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """Read-only view of ``a``, which cannot be made writeable again (its base is read-only)."""
+    a.setflags(write=False)
+    return a.view()
+
 
 @dataclass(frozen=True, eq=False)
 class OccupancyGrid:
@@ -30,6 +43,10 @@ class OccupancyGrid:
     ``occupied`` is what planners treat as blocked. ``unknown`` marks cells whose state the map
     did not know (ROS trinary maps); loaders fold them into ``occupied`` unless told that unknown
     is free, and keep the mask so plots and writers can show it.
+
+    The grid never changes (its arrays are private read-only copies), so what is derived from it
+    (``distance_field``, ``inflated``, and planners' arrays through :meth:`derived`) is computed
+    once per grid object and kept with it.
     """
 
     occupied: np.ndarray
@@ -41,8 +58,7 @@ class OccupancyGrid:
         occ = np.array(self.occupied, dtype=bool, copy=True)
         if occ.ndim != 2 or occ.shape[0] == 0 or occ.shape[1] == 0:
             raise MapError(f"occupied must be a non-empty 2D array, got shape {occ.shape}")
-        occ.setflags(write=False)
-        object.__setattr__(self, "occupied", occ)
+        object.__setattr__(self, "occupied", _frozen(occ))
         object.__setattr__(
             self, "resolution", require_positive("resolution", self.resolution)
         )
@@ -56,8 +72,34 @@ class OccupancyGrid:
             unk = np.array(self.unknown, dtype=bool, copy=True)
             if unk.shape != occ.shape:
                 raise MapError(f"unknown mask shape {unk.shape} != occupied shape {occ.shape}")
-            unk.setflags(write=False)
-            object.__setattr__(self, "unknown", unk)
+            object.__setattr__(self, "unknown", _frozen(unk))
+        object.__setattr__(self, "_memo", {})
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        state.pop("_memo", None)  # derived values are recomputed, not shipped to other processes
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self.__dict__["_memo"] = {}
+
+    def derived(self, key: Hashable, make: Callable[[], _T]) -> _T:
+        """``make()``, computed once per grid and key and kept with the grid (at most
+        ``MAX_DERIVED`` values, the oldest dropped first).
+
+        For values that depend only on this (immutable) grid, such as a planner's padded copy
+        of it; ``make`` must return something its users do not mutate (read-only arrays).
+        """
+        memo: dict[Hashable, Any] = self.__dict__["_memo"]
+        try:
+            return memo[key]
+        except KeyError:
+            pass
+        value = make()
+        while len(memo) >= MAX_DERIVED:
+            memo.pop(next(iter(memo)), None)
+        return memo.setdefault(key, value)
 
     # ----------------------------------------------------------------- construction
     @classmethod
@@ -226,18 +268,24 @@ class OccupancyGrid:
         """Distance (m) from each cell centre to the nearest occupied cell centre (0 when occupied).
 
         Exact Euclidean distance via ``scipy.ndimage.distance_transform_edt``; ``inf`` everywhere
-        when nothing is occupied.
+        when nothing is occupied. Computed once per grid; the array is read-only.
         """
+        return self.derived("distance_field", self._distance_field)
+
+    def _distance_field(self) -> np.ndarray:
         if not self.occupied.any():
-            return np.full(self.shape, np.inf)
-        return ndimage.distance_transform_edt(~self.occupied, sampling=self.resolution)
+            return _frozen(np.full(self.shape, np.inf))
+        return _frozen(ndimage.distance_transform_edt(~self.occupied, sampling=self.resolution))
 
     def inflated(self, radius: float) -> OccupancyGrid:
-        """New grid: every cell whose centre is within ``radius`` m of an occupied centre is
-        occupied."""
+        """Grid in which every cell whose centre is within ``radius`` m of an occupied centre is
+        occupied (this grid itself for radius 0). Computed once per grid and radius."""
         r = require_positive("robot_radius", radius, allow_zero=True)
         if r == 0.0 or not self.occupied.any():
             return self
+        return self.derived(("inflated", r), lambda: self._inflated(r))
+
+    def _inflated(self, r: float) -> OccupancyGrid:
         occ = self.distance_field() <= r + _EPS * max(1.0, r)
         return OccupancyGrid(occ, self.resolution, self.origin, self.unknown)
 

@@ -10,8 +10,6 @@ conversion of the kernel output to a :class:`Path`.
 from __future__ import annotations
 
 import math
-import threading
-import weakref
 from dataclasses import dataclass
 from typing import Any
 
@@ -84,40 +82,13 @@ def _cell_arg(name: str, cell: Any) -> tuple[int, int]:
         raise ConfigError(f"{name} must be a (row, col) pair of ints, got {cell!r}") from None
 
 
-# ----------------------------------------------------------------- per-grid cache
-_CACHE: weakref.WeakKeyDictionary[OccupancyGrid, dict[Any, Any]] = weakref.WeakKeyDictionary()
-_CACHE_LOCK = threading.Lock()
-_MAX_RADII = 4
-
-
-def _cached(grid: OccupancyGrid, key: Any, make: Any) -> Any:
-    """``make()`` memoised per (immutable) grid object; at most a few radii kept per grid.
-
-    Repeated queries on one grid then skip the O(cells) inflation and padding.
-    """
-    with _CACHE_LOCK:
-        entry = _CACHE.get(grid)
-        if entry is not None and key in entry:
-            return entry[key]
-    value = make()
-    with _CACHE_LOCK:
-        entry = _CACHE.setdefault(grid, {})
-        if len(entry) >= 2 * _MAX_RADII + 1:
-            entry.clear()
-        entry[key] = value
-    return value
-
-
-def _inflated_occupied(grid: OccupancyGrid, robot_radius: float) -> np.ndarray:
-    return _cached(grid, ("inflated", robot_radius), lambda: grid.inflated(robot_radius).occupied)
-
-
+# ----------------------------------------------------------------- per-grid arrays
+# The grid memoises its distance field and inflated grids; the padded kernel inputs derived
+# from them are kept with the grid too (OccupancyGrid.derived), so repeated queries on one grid
+# skip the O(cells) inflation and padding.
 def _padded(grid: OccupancyGrid, robot_radius: float) -> np.ndarray:
-    return _cached(
-        grid,
-        ("padded", robot_radius),
-        lambda: pad_blocked(_inflated_occupied(grid, robot_radius)),
-    )
+    inflated = grid.inflated(robot_radius)
+    return inflated.derived("search.padded", lambda: pad_blocked(inflated.occupied))
 
 
 # ----------------------------------------------------------------- the query
@@ -131,15 +102,13 @@ def _zone_arrays(grid: OccupancyGrid, robot_radius: float) -> tuple[np.ndarray, 
     def make() -> tuple[np.ndarray, ...]:
         rows, cols = grid.shape
         clear = np.zeros((rows + 2, cols + 2))
-        clear[1:-1, 1:-1] = np.minimum(_clearance(grid), 1e300)
-        zone = _inflated_occupied(grid, robot_radius) & ~grid.occupied
-        return pad_blocked(grid.occupied), pad_blocked(zone), clear.reshape(-1)
+        clear[1:-1, 1:-1] = np.minimum(grid.distance_field(), 1e300)
+        zone = grid.inflated(robot_radius).occupied & ~grid.occupied
+        flat = clear.reshape(-1)
+        flat.setflags(write=False)
+        return pad_blocked(grid.occupied), pad_blocked(zone), flat
 
-    return _cached(grid, ("zone", robot_radius), make)
-
-
-def _clearance(grid: OccupancyGrid) -> np.ndarray:
-    return _cached(grid, "clearance", grid.distance_field)
+    return grid.derived(("search.zone", robot_radius), make)
 
 
 def _steps(k: int) -> str:
@@ -198,7 +167,7 @@ def run_query(
 
     s = start_cell[0] * cols + start_cell[1]
     t = goal_cell[0] * cols + goal_cell[1]
-    blocked = _inflated_occupied(grid, robot_radius)
+    blocked = grid.inflated(robot_radius).occupied
     inside = {name: s != t and bool(blocked[labels[name][0]]) for name in labels}
     model = (connectivity, corner_cutting, grid.resolution)
     zone = _zone_arrays(grid, robot_radius) if any(inside.values()) else None
@@ -208,7 +177,7 @@ def run_query(
         res = search_zone(*zone, rows, cols, s, t, weight, *model, approach=inside["goal"])
 
     def in_zone(name: str) -> str:
-        clearance = float(_clearance(grid)[labels[name][0]])
+        clearance = float(grid.distance_field()[labels[name][0]])
         return (
             f"{name} {describe(name)} is inside the inflation radius (clearance "
             f"{clearance:.2f} m <= robot_radius {robot_radius:g} m)"
@@ -288,7 +257,9 @@ class _GridPlanner:
         """Path between grid cells (row, col); the path's end points are the cell centres."""
         s = _cell_arg("start_cell", start_cell)
         g = _cell_arg("goal_cell", goal_cell)
-        sxy, gxy = _centre(grid, s), _centre(grid, g)
+        sxy, gxy = (
+            grid.cell_to_world(*c) if grid.in_bounds(*c) else (math.nan, math.nan) for c in (s, g)
+        )
         return run_query(grid, s, g, sxy, gxy, what="cell", **self._kwargs())
 
     def _kwargs(self) -> dict[str, Any]:
@@ -299,15 +270,6 @@ class _GridPlanner:
             "connectivity": self.connectivity,
             "corner_cutting": self.corner_cutting,
         }
-
-
-def _centre(grid: OccupancyGrid, cell: tuple[int, int]) -> tuple[float, float]:
-    """Centre of ``cell``, or NaNs when it is outside the map (run_query then raises)."""
-    rows, cols = grid.shape
-    if not (0 <= cell[0] < rows and 0 <= cell[1] < cols):
-        return (math.nan, math.nan)
-    ox, oy = grid.origin
-    return (ox + (cell[1] + 0.5) * grid.resolution, oy + (cell[0] + 0.5) * grid.resolution)
 
 
 @dataclass(frozen=True)
