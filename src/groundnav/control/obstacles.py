@@ -76,23 +76,34 @@ def _rect_min_dist(px, py, pyaw, ox, oy, hl, hw):  # pragma: no cover - compiled
 
 @njit(cache=True)
 def _gather_xy(traj, steps):  # pragma: no cover - compiled
-    """(T, K) x and y of every pose (+inf past ``steps[i]``) and the bounds of all poses."""
+    """(2, T, K) x and y of every pose (+inf past ``steps[i]``) and the bounds
+    (x_lo, y_lo, x_hi, y_hi) of all poses. Plain loops and comparisons: NumPy reductions and
+    slice copies here compiled slower and ran no faster (the pass is memory bound)."""
     k, n_t = traj.shape[0], traj.shape[1]
-    xs, ys = np.empty((n_t, k)), np.empty((n_t, k))
-    lo_x, hi_x = traj[:, 0, 0].copy(), traj[:, 0, 0].copy()
-    lo_y, hi_y = traj[:, 0, 1].copy(), traj[:, 0, 1].copy()
+    xy = np.empty((2, n_t, k))
+    x_lo = x_hi = traj[0, 0, 0]
+    y_lo = y_hi = traj[0, 0, 1]
     for t in range(n_t):
-        for i in range(k):  # per-sample running bounds: no serial min/max chain
-            x, y = traj[i, t, 0], traj[i, t, 1]
-            xs[t, i], ys[t, i] = x, y
-            lo_x[i], hi_x[i] = min(lo_x[i], x), max(hi_x[i], x)
-            lo_y[i], hi_y[i] = min(lo_y[i], y), max(hi_y[i], y)
-    x_lo, x_hi, y_lo, y_hi = lo_x.min(), hi_x.max(), lo_y.min(), hi_y.max()
+        for i in range(k):
+            x = traj[i, t, 0]
+            y = traj[i, t, 1]
+            xy[0, t, i] = x
+            xy[1, t, i] = y
+            if x < x_lo:
+                x_lo = x
+            if x > x_hi:
+                x_hi = x
+            if y < y_lo:
+                y_lo = y
+            if y > y_hi:
+                y_hi = y
     for i in range(k):
         for t in range(steps[i], n_t):
-            xs[t, i] = np.inf
-            ys[t, i] = np.inf
-    return xs, ys, x_lo, y_lo, x_hi, y_hi
+            xy[0, t, i] = np.inf
+            xy[1, t, i] = np.inf
+    bounds = np.empty(4)
+    bounds[0], bounds[1], bounds[2], bounds[3] = x_lo, y_lo, x_hi, y_hi
+    return xy, bounds
 
 
 @njit(cache=True)
@@ -100,7 +111,9 @@ def _circle_min_d2(xs, ys, ox, oy):  # pragma: no cover - compiled
     """Per column of the (T, K) positions, the minimum squared distance to the points."""
     n_t, k = xs.shape
     n = ox.shape[0]
-    best = np.full(k, np.inf)
+    best = np.empty(k)
+    for i in range(k):
+        best[i] = np.inf
     for t in range(n_t):
         px, py = xs[t], ys[t]
         for j0 in range(0, n, 4):  # four points per pass over the contiguous positions
@@ -121,8 +134,9 @@ def _circle_min_d2(xs, ys, ox, oy):  # pragma: no cover - compiled
 
 @njit(cache=True)
 def _row_min(d, steps):  # pragma: no cover - compiled
-    out = np.full(d.shape[0], np.inf)
+    out = np.empty(d.shape[0])
     for i in range(d.shape[0]):
+        out[i] = np.inf
         for t in range(steps[i]):
             if d[i, t] < out[i]:
                 out[i] = d[i, t]
@@ -171,8 +185,10 @@ class PointObstacles:
         self.points = pts
         self.radius = require_positive("obstacle_radius", radius, allow_zero=True)
         self._tree = cKDTree(pts) if len(pts) else None
-        self._ox = np.ascontiguousarray(pts[:, 0])
-        self._oy = np.ascontiguousarray(pts[:, 1])
+        # private writable copies: the kernels see one array type (a read-only view of a single
+        # point would compile a second specialisation)
+        self._ox = pts[:, 0].copy()
+        self._oy = pts[:, 1].copy()
 
     def __len__(self) -> int:
         return len(self.points)
@@ -235,7 +251,8 @@ class PointObstacles:
         out = np.full(k, np.inf)
         if self._tree is None or k == 0 or n_t == 0:
             return out
-        xs, ys, x_lo, y_lo, x_hi, y_hi = _gather_xy(traj, steps)
+        xy, bounds = _gather_xy(traj, steps)
+        x_lo, y_lo, x_hi, y_hi = (float(b) for b in bounds)
         ox, oy = self._ox, self._oy
         if math.isfinite(max_range):
             centre = (0.5 * (x_lo + x_hi), 0.5 * (y_lo + y_hi))
@@ -247,7 +264,7 @@ class PointObstacles:
             idx = np.asarray(idx)
             ox, oy = ox[idx], oy[idx]
         if robot.shape == "circle":
-            d = np.sqrt(_circle_min_d2(xs, ys, ox, oy)) - robot.radius
+            d = np.sqrt(_circle_min_d2(xy[0], xy[1], ox, oy)) - robot.radius
         else:
             p = traj.reshape(-1, 3)
             d = _rect_min_dist(p[:, 0].copy(), p[:, 1].copy(), p[:, 2].copy(), ox, oy,

@@ -54,7 +54,21 @@ def _axis_samples(lo, hi, resolution):  # pragma: no cover - compiled
         g = np.rint(q)
         if abs(q - g) < 1e-6:
             values[i] = g * resolution
-    return np.unique(values)
+    # sorted distinct values, as np.unique (whose sort alone compiled for over a second): an
+    # insertion sort (the values are already in order, so one pass), then drop repeats
+    for i in range(1, m):
+        x = values[i]
+        j = i - 1
+        while j >= 0 and values[j] > x:
+            values[j + 1] = values[j]
+            j -= 1
+        values[j + 1] = x
+    u = 1
+    for i in range(1, m):
+        if values[i] != values[i - 1]:
+            values[u] = values[i]
+            u += 1
+    return values[:u]
 
 
 @njit(cache=True)
@@ -62,11 +76,11 @@ def _sample_grid(v_lo, v_hi, v_res, w_lo, w_hi, w_res):  # pragma: no cover - co
     vs = _axis_samples(v_lo, v_hi, v_res)
     ws = _axis_samples(w_lo, w_hi, w_res)
     nw = ws.shape[0]
-    out = np.empty((vs.shape[0] * nw, 2))
+    out = np.empty(2 * vs.shape[0] * nw)  # flat (K, 2): a 2-D allocation compiles slower
     for a in range(vs.shape[0]):
         for b in range(nw):
-            out[a * nw + b, 0] = vs[a]
-            out[a * nw + b, 1] = ws[b]
+            out[2 * (a * nw + b)] = vs[a]
+            out[2 * (a * nw + b) + 1] = ws[b]
     return out
 
 
@@ -77,7 +91,7 @@ def axis_samples(lo: float, hi: float, resolution: float) -> np.ndarray:
     repeated windows do not accumulate rounding drift (v = 0 stays exactly 0); snapping may merge
     two ends closer than 1e-6 resolutions.
     """
-    return _axis_samples(float(lo), float(hi), float(resolution))
+    return _sample_grid(float(lo), float(hi), float(resolution), 0.0, 0.0, 1.0)[::2].copy()
 
 
 def sample_window(
@@ -85,7 +99,8 @@ def sample_window(
 ) -> np.ndarray:
     """(K, 2) grid of (v, omega) samples, v-major (K = n_v * n_omega)."""
     v_lo, v_hi, w_lo, w_hi = (float(x) for x in window)
-    return _sample_grid(v_lo, v_hi, float(v_resolution), w_lo, w_hi, float(omega_resolution))
+    flat = _sample_grid(v_lo, v_hi, float(v_resolution), w_lo, w_hi, float(omega_resolution))
+    return flat.reshape(-1, 2)
 
 
 def n_steps(predict_time: float, dt: float) -> int:
@@ -140,3 +155,26 @@ def rollout(pose: np.ndarray, samples: np.ndarray, dt: float, steps: int) -> np.
     x0, y0, yaw0 = (float(c) for c in np.asarray(pose, dtype=float)[:3])
     s = np.ascontiguousarray(samples, dtype=float).reshape(-1, 2)
     return _rollout(x0, y0, yaw0, s, float(dt), int(steps))
+
+
+@njit(cache=True)
+def _arrival_steps(traj, gx, gy, r2):  # pragma: no cover - compiled
+    k, n_t = traj.shape[0], traj.shape[1]
+    out = np.empty(k, dtype=np.int64)  # np.full here compiled ~0.15 s slower
+    for i in range(k):
+        out[i] = n_t
+        for t in range(n_t):
+            dx = traj[i, t, 0] - gx
+            dy = traj[i, t, 1] - gy
+            if dx * dx + dy * dy <= r2:
+                out[i] = t + 1
+                break
+    return out
+
+
+def arrival_steps(trajectories: np.ndarray, goal: np.ndarray, radius: float) -> np.ndarray:
+    """(K,) number of poses of each (K, T, 3) trajectory up to and including the first within
+    ``radius`` m of ``goal`` (x, y); T when none is."""
+    traj = np.ascontiguousarray(trajectories, dtype=float)
+    gx, gy = (float(c) for c in np.asarray(goal, dtype=float).reshape(-1)[:2])
+    return _arrival_steps(traj, gx, gy, float(radius) ** 2)
