@@ -287,3 +287,25 @@ def test_pickle_does_not_ship_memoised_values() -> None:
     np.testing.assert_array_equal(copy.occupied, grid.occupied)
     np.testing.assert_array_equal(copy.distance_field(), grid.distance_field())
     assert copy.inflated(0.5) is copy.inflated(0.5)
+
+
+def test_core_modules_import_neither_numba_nor_scipy() -> None:
+    """grid, geometry and robot load without numba or scipy (checked without the package
+    ``__init__``, which re-exports the algorithms)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import groundnav.grid
+
+    package = Path(groundnav.grid.__file__).parent
+    code = (
+        "import sys, types\n"
+        "pkg = types.ModuleType('groundnav')\n"
+        f"pkg.__path__ = [{str(package)!r}]\n"
+        "sys.modules['groundnav'] = pkg\n"
+        "import groundnav.errors, groundnav.geometry, groundnav.grid, groundnav.robot\n"
+        "print(sorted(m for m in ('numba', 'scipy') if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 import numpy as np
-from scipy import ndimage
 
 from groundnav.errors import MapError
 from groundnav.geometry import require_finite, require_positive
@@ -273,6 +272,8 @@ class OccupancyGrid:
         return self.derived("distance_field", self._distance_field)
 
     def _distance_field(self) -> np.ndarray:
+        from scipy import ndimage  # here, not at import: ``import groundnav.grid`` stays cheap
+
         if not self.occupied.any():
             return _frozen(np.full(self.shape, np.inf))
         return _frozen(ndimage.distance_transform_edt(~self.occupied, sampling=self.resolution))
