@@ -8,6 +8,7 @@ of cell (0, 0); ``world_to_cell`` floors, ``cell_to_world`` returns cell centres
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Callable, Hashable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, TypeVar
@@ -27,6 +28,7 @@ _EPS = 1e-9
 MAX_DERIVED = 16
 
 _T = TypeVar("_T")
+_MEMO_LOCK = threading.Lock()  # guards the memo dicts' updates (planning threads share grids)
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -96,9 +98,13 @@ class OccupancyGrid:
         except KeyError:
             pass
         value = make()
-        while len(memo) >= MAX_DERIVED:
-            memo.pop(next(iter(memo)), None)
-        return memo.setdefault(key, value)
+        with _MEMO_LOCK:
+            if key in memo:  # another thread made it meanwhile: keep the first
+                return memo[key]
+            while len(memo) >= MAX_DERIVED:
+                memo.pop(next(iter(memo)))
+            memo[key] = value
+        return value
 
     # ----------------------------------------------------------------- construction
     @classmethod
