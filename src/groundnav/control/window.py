@@ -127,22 +127,15 @@ def _advance(out, i, t, x, y, yaw0, a, vdt, ca, sa, c, s):  # pragma: no cover -
 @njit(cache=True)
 def _rollout(x0, y0, yaw0, samples, dt, steps):  # pragma: no cover - compiled
     k = samples.shape[0]
-    v, w = samples[:, 0], samples[:, 1]
     out = np.empty((k, steps, 3))
-    i = 0
-    while i + 1 < k:  # two samples per pass: their independent recurrences interleave
-        a0, vdt0, ca0, sa0, c0, s0 = _start(yaw0, v[i], w[i], dt)
-        a1, vdt1, ca1, sa1, c1, s1 = _start(yaw0, v[i + 1], w[i + 1], dt)
+    for i in range(0, k, 2):  # two samples per pass: their independent recurrences interleave
+        j = min(i + 1, k - 1)  # an odd last sample runs in both lanes (same values, same row)
+        a0, vdt0, ca0, sa0, c0, s0 = _start(yaw0, samples[i, 0], samples[i, 1], dt)
+        a1, vdt1, ca1, sa1, c1, s1 = _start(yaw0, samples[j, 0], samples[j, 1], dt)
         xa, ya, xb, yb = x0, y0, x0, y0
         for t in range(steps):
             xa, ya, c0, s0 = _advance(out, i, t, xa, ya, yaw0, a0, vdt0, ca0, sa0, c0, s0)
-            xb, yb, c1, s1 = _advance(out, i + 1, t, xb, yb, yaw0, a1, vdt1, ca1, sa1, c1, s1)
-        i += 2
-    if i < k:
-        a0, vdt0, ca0, sa0, c0, s0 = _start(yaw0, v[i], w[i], dt)
-        xa, ya = x0, y0
-        for t in range(steps):
-            xa, ya, c0, s0 = _advance(out, i, t, xa, ya, yaw0, a0, vdt0, ca0, sa0, c0, s0)
+            xb, yb, c1, s1 = _advance(out, j, t, xb, yb, yaw0, a1, vdt1, ca1, sa1, c1, s1)
     return out
 
 
