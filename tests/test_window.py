@@ -69,3 +69,41 @@ def test_arrival_steps_count_poses_up_to_the_first_inside(seed, steps, radius):
         inside = np.hypot(*(traj[i, :, :2] - goal).T) <= radius * (1 + 1e-12)
         first = int(np.argmax(inside)) + 1 if inside.any() else steps
         assert got[i] == first
+
+
+def test_kernels_compile_one_specialisation_for_any_input_layout():
+    """Read-only and strided inputs give the same results as plain ones and reuse the one
+    compiled specialisation of each kernel (another would cost a compile on first use)."""
+    from groundnav.control import obstacles, window
+    from groundnav.control.obstacles import PointObstacles
+    from groundnav.robot import KinematicLimits, RobotModel
+
+    samples = sample_window((0.0, 0.5, -0.4, 0.4), 0.1, 0.1)
+    traj = rollout(np.array([0.0, 0.0, 0.3]), samples, 0.1, 12)
+    frozen = traj.copy()
+    frozen.setflags(write=False)
+    strided = np.repeat(traj, 2, axis=0)[::2]
+    pts = np.array([[1.0, 0.2], [0.4, -0.5], [2.0, 1.0]])
+    circle = RobotModel(KinematicLimits(1.0, -0.5, 1.0, 0.5, 1.0), "circle", 0.3)
+    rect = RobotModel(KinematicLimits(1.0, -0.5, 1.0, 0.5, 1.0), "rectangle", 0.3, 0.6, 0.4)
+    for one in (PointObstacles(pts), PointObstacles(pts[:1])):
+        for robot in (circle, rect):
+            want = one.min_clearance(traj, robot, 3.0)
+            for t in (frozen, strided):
+                np.testing.assert_array_equal(one.min_clearance(t, robot, 3.0), want)
+            poses = frozen[:, 0]
+            np.testing.assert_array_equal(one.clearance(poses, robot, 3.0),
+                                          one.clearance(traj[:, 0].copy(), robot, 3.0))
+            np.testing.assert_array_equal(one.clearance(frozen[:1, 0], robot),
+                                          one.clearance(traj[:1, 0].copy(), robot))
+    ro_samples = samples.copy()
+    ro_samples.setflags(write=False)
+    np.testing.assert_array_equal(rollout(np.zeros(3), ro_samples, 0.1, 5),
+                                  rollout(np.zeros(3), samples, 0.1, 5))
+    np.testing.assert_array_equal(arrival_steps(frozen, (0.3, 0.1), 0.2),
+                                  arrival_steps(traj, (0.3, 0.1), 0.2))
+    kernels = [window._rollout, window._arrival_steps, obstacles._gather_xy,
+               obstacles._circle_min_d2, obstacles._circle_min_dist, obstacles._rect_min_dist,
+               obstacles._row_min]
+    for kernel in kernels:
+        assert len(kernel.signatures) == 1, (kernel.__name__, kernel.signatures)

@@ -14,6 +14,7 @@ import numpy as np
 from numba import njit
 from scipy.spatial import cKDTree
 
+from groundnav.control.window import kernel_array
 from groundnav.errors import ConfigError
 from groundnav.geometry import require_positive
 from groundnav.grid import OccupancyGrid
@@ -210,7 +211,7 @@ class PointObstacles:
         if self._tree is None or len(p) == 0:
             return out
         ox, oy = self._ox, self._oy
-        px, py = np.ascontiguousarray(p[:, 0]), np.ascontiguousarray(p[:, 1])
+        px, py = kernel_array(p[:, 0]), kernel_array(p[:, 1])
         if math.isfinite(max_range):
             lo = np.array([px.min(), py.min()])
             hi = np.array([px.max(), py.max()])
@@ -225,7 +226,7 @@ class PointObstacles:
         if robot.shape == "circle":
             d = _circle_min_dist(px, py, ox, oy) - robot.radius
         else:
-            yaw = np.ascontiguousarray(p[:, 2])
+            yaw = kernel_array(p[:, 2])
             d = _rect_min_dist(px, py, yaw, ox, oy, 0.5 * robot.length, 0.5 * robot.width)
         d -= self.radius
         if math.isfinite(max_range):
@@ -243,11 +244,11 @@ class PointObstacles:
         """(K,) minimum footprint clearance of each of (K, T, 3) trajectories over its first
         ``steps[i]`` poses (all T when None): ``clearance`` of every pose, then the row minimum,
         in one compiled pass for a circle. Obstacles are pruned with the KD-tree as there."""
-        traj = np.ascontiguousarray(trajectories, dtype=float)
+        traj = kernel_array(trajectories)
         if traj.ndim != 3 or traj.shape[2] != 3:
             raise ConfigError(f"trajectories must have shape (K, T, 3), got {traj.shape}")
         k, n_t = traj.shape[:2]
-        steps = np.full(k, n_t, np.int64) if steps is None else np.asarray(steps, np.int64)
+        steps = np.full(k, n_t, np.int64) if steps is None else kernel_array(steps, np.int64)
         out = np.full(k, np.inf)
         if self._tree is None or k == 0 or n_t == 0:
             return out

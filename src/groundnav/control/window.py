@@ -17,6 +17,14 @@ from numba import njit
 from groundnav.robot import KinematicLimits
 
 
+def kernel_array(a: object, dtype: type = np.float64) -> np.ndarray:
+    """``a`` as a C-contiguous, writable array of ``dtype`` (copied only when needed), so each
+    kernel is compiled for one array type: read-only or strided inputs would each compile
+    another specialisation on their first call."""
+    out = np.ascontiguousarray(a, dtype=dtype)
+    return out if out.flags.writeable else out.copy()
+
+
 def dynamic_window(
     limits: KinematicLimits, v: float, omega: float, dt: float
 ) -> tuple[float, float, float, float]:
@@ -146,7 +154,7 @@ def rollout(pose: np.ndarray, samples: np.ndarray, dt: float, steps: int) -> np.
     one compiled pass with the angle-addition recurrence for cos/sin (no Python loop).
     """
     x0, y0, yaw0 = (float(c) for c in np.asarray(pose, dtype=float)[:3])
-    s = np.ascontiguousarray(samples, dtype=float).reshape(-1, 2)
+    s = kernel_array(samples).reshape(-1, 2)
     return _rollout(x0, y0, yaw0, s, float(dt), int(steps))
 
 
@@ -168,6 +176,6 @@ def _arrival_steps(traj, gx, gy, r2):  # pragma: no cover - compiled
 def arrival_steps(trajectories: np.ndarray, goal: np.ndarray, radius: float) -> np.ndarray:
     """(K,) number of poses of each (K, T, 3) trajectory up to and including the first within
     ``radius`` m of ``goal`` (x, y); T when none is."""
-    traj = np.ascontiguousarray(trajectories, dtype=float)
+    traj = kernel_array(trajectories)
     gx, gy = (float(c) for c in np.asarray(goal, dtype=float).reshape(-1)[:2])
     return _arrival_steps(traj, gx, gy, float(radius) ** 2)
