@@ -62,7 +62,7 @@ def _axis_samples(lo, hi, resolution):  # pragma: no cover - compiled
         g = np.rint(q)
         if abs(q - g) < 1e-6:
             values[i] = g * resolution
-    # sorted distinct values, as np.unique (whose sort alone compiled for over a second): an
+    # sorted distinct values, as np.unique (which, with its sort, compiled for over a second): an
     # insertion sort (the values are already in order, so one pass), then drop repeats
     for i in range(1, m):
         x = values[i]
@@ -161,7 +161,7 @@ def rollout(pose: np.ndarray, samples: np.ndarray, dt: float, steps: int) -> np.
 @njit(cache=True)
 def _arrival_steps(traj, gx, gy, r2):  # pragma: no cover - compiled
     k, n_t = traj.shape[0], traj.shape[1]
-    out = np.empty(k, dtype=np.int64)  # np.full here compiled ~0.15 s slower
+    out = np.empty(k, dtype=np.int64)  # np.full here compiled ~0.1 s slower
     for i in range(k):
         out[i] = n_t
         for t in range(n_t):
