@@ -79,7 +79,13 @@ from groundnav.control.config import (
 from groundnav.control.critics import Critic, CriticContext, Selector, free_arc_distance
 from groundnav.control.obstacles import as_obstacles, trajectory_clearance
 from groundnav.control.presets import make_preset
-from groundnav.control.window import dynamic_window, n_steps, rollout, sample_window
+from groundnav.control.window import (
+    arrival_steps,
+    dynamic_window,
+    n_steps,
+    rollout,
+    sample_window,
+)
 from groundnav.errors import ConfigError
 from groundnav.geometry import Pose, Twist
 from groundnav.scenarios.scenario import Scenario
@@ -97,21 +103,6 @@ __all__ = [
     "free_arc_distance",
     "from_scenario",
 ]
-
-
-@njit(cache=True)
-def _arrival_steps(traj, gx, gy, r2):  # pragma: no cover - compiled
-    """Poses up to and including the first within sqrt(r2) of (gx, gy) (all when none is)."""
-    k, n_t = traj.shape[0], traj.shape[1]
-    out = np.full(k, n_t, dtype=np.int64)
-    for i in range(k):
-        for t in range(n_t):
-            dx = traj[i, t, 0] - gx
-            dy = traj[i, t, 1] - gy
-            if dx * dx + dy * dy <= r2:
-                out[i] = t + 1
-                break
-    return out
 
 
 @njit(cache=True)
@@ -310,7 +301,7 @@ class DWAPlanner:
         traj = rollout(state, samples, win.dt, self._steps)
         steps = None
         if stop_at_goal and win.goal_radius > 0:
-            steps = _arrival_steps(traj, float(g[0]), float(g[1]), win.goal_radius**2)
+            steps = arrival_steps(traj, g, win.goal_radius)
         min_clear = trajectory_clearance(obs, traj, self.robot, win.obstacle_range, steps)
         target = None
         if stop_at_goal:
