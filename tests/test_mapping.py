@@ -33,8 +33,10 @@ def test_local_updates_equal_full_inflation(seed: int, resolution: float, radius
         pts = np.column_stack([rng.uniform(-2.0, -1.0 + 41 * resolution, 5),
                                rng.uniform(1.0, 2.0 + 31 * resolution, 5)])
         live.add(pts)
-        np.testing.assert_array_equal(live.inflated.occupied,
-                                      live.grid.inflated(radius).occupied)
+        full = OccupancyGrid(live.grid.occupied, resolution, (-1.0, 2.0)).inflated(radius)
+        np.testing.assert_array_equal(live.inflated.occupied, full.occupied)
+        if radius > 0 and live.grid.occupied.any():
+            assert live.grid.inflated(radius) is live.inflated  # planners reuse it
     assert live.add(np.zeros((0, 2))) == 0
 
 

@@ -5,7 +5,8 @@ Inflating by ``radius`` marks every cell whose centre lies within ``radius`` of 
 cell's centre (:meth:`~groundnav.grid.OccupancyGrid.inflated`). Adding occupied cells can only
 add inflated cells, and only within ``radius`` of the new ones, so the update ORs a precomputed
 disc of cell offsets around each new cell: O(new cells x disc) instead of a distance transform
-of the whole map at every sensing event. Forgetting obstacles is rare (a recovery behaviour)
+of the whole map at every sensing event. The result is memoised on the new grid, so a planner
+inflating it by the same radius reuses it. Forgetting obstacles is rare (a recovery behaviour)
 and rebuilds the map.
 """
 
@@ -87,4 +88,6 @@ class LiveMap:
         infl[rr[inside], cc[inside]] = True
         self.grid = OccupancyGrid(occ, g.resolution, g.origin, g.unknown)
         self.inflated = OccupancyGrid(infl, g.resolution, g.origin, g.unknown)
+        if self.radius > 0:  # planners asking the new grid for this inflation get it for free
+            self.grid.derived(("inflated", self.radius), lambda: self.inflated)
         return len(cells)
