@@ -23,7 +23,35 @@ SHAPES = ("circle", "rectangle")
 
 @dataclass(frozen=True)
 class KinematicLimits:
-    """Speed and acceleration limits of a unicycle (m/s, rad/s, m/s^2, rad/s^2)."""
+    """Speed and acceleration limits of a unicycle (differential-drive) robot.
+
+    Parameters
+    ----------
+    max_speed : float
+        Fastest forward speed (m/s), > 0.
+    min_speed : float
+        Slowest speed (m/s); negative lets the robot reverse. At most ``max_speed``.
+    max_yaw_rate : float
+        Fastest turn (rad/s), > 0.
+    max_accel : float
+        Linear acceleration and braking limit (m/s^2), > 0.
+    max_delta_yaw_rate : float
+        Angular acceleration limit (rad/s^2), > 0.
+
+    Raises
+    ------
+    ConfigError
+        Naming the first field that is not finite, not positive, or inconsistent.
+
+    Examples
+    --------
+    >>> KinematicLimits(max_speed=2.0, min_speed=-0.3).max_speed
+    2.0
+    >>> KinematicLimits(min_speed=3.0)
+    Traceback (most recent call last):
+    ...
+    groundnav.errors.ConfigError: min_speed must be <= max_speed (1.0), got 3.0
+    """
 
     max_speed: float = 1.0
     min_speed: float = -0.5
@@ -44,8 +72,27 @@ class KinematicLimits:
 
 @dataclass(frozen=True)
 class RobotModel:
-    """Footprint (``circle`` of ``radius`` or ``rectangle`` of ``length`` x ``width`` centred on
-    the pose, length along the heading) plus kinematic limits."""
+    """Footprint plus kinematic limits of a unicycle robot.
+
+    Parameters
+    ----------
+    limits : KinematicLimits
+        Speed and acceleration limits.
+    shape : {"circle", "rectangle"}
+        Footprint shape, centred on the pose.
+    radius : float
+        Circle radius (m); used when ``shape`` is ``"circle"``.
+    length, width : float
+        Rectangle size (m), length along the heading; used when ``shape`` is ``"rectangle"``.
+
+    Examples
+    --------
+    >>> box = RobotModel(shape="rectangle", length=0.6, width=0.4)
+    >>> round(box.footprint_radius, 4), box.inscribed_radius
+    (0.3606, 0.2)
+    >>> box.step(Pose(0.0, 0.0, 0.0), Twist(1.0, 0.0), dt=0.5)
+    Pose(x=0.5, y=0.0, yaw=0.0)
+    """
 
     limits: KinematicLimits = field(default_factory=KinematicLimits)
     shape: str = "circle"
@@ -78,7 +125,22 @@ class RobotModel:
         return 0.5 * min(self.length, self.width)
 
     def step(self, pose: Pose, twist: Twist, dt: float) -> Pose:
-        """Pose after applying ``twist`` for ``dt`` seconds (Euler, yaw first; see module doc)."""
+        """Pose after applying ``twist`` for ``dt`` seconds (Euler, yaw first; see module doc).
+
+        Parameters
+        ----------
+        pose : Pose
+            Start pose (m, m, rad).
+        twist : Twist
+            Command (m/s, rad/s), held for ``dt``.
+        dt : float
+            Time step (s), > 0.
+
+        Returns
+        -------
+        Pose
+            The pose after ``dt``; yaw is not wrapped.
+        """
         dt = require_positive("dt", dt)
         out = self.step_array(pose.as_array(), np.array([twist.v, twist.omega], float), dt)
         return Pose(float(out[0]), float(out[1]), float(out[2]))

@@ -24,7 +24,15 @@ def _number(text: str) -> float:
 
 def parse_values(text: str) -> list:
     """``"0.5,1,2,5"`` (each item parsed with YAML rules) or ``"start:stop:count"`` (inclusive
-    linspace, ``count >= 1``) -> list of values."""
+    linspace, ``count >= 1``) -> list of values.
+
+    Examples
+    --------
+    >>> parse_values("0.5,1,fox1997")
+    [0.5, 1, 'fox1997']
+    >>> parse_values("1:2:5")
+    [1.0, 1.25, 1.5, 1.75, 2.0]
+    """
     from groundnav.scenarios.scenario import parse_value
 
     s = str(text).strip()
@@ -56,7 +64,13 @@ def parse_values(text: str) -> list:
 
 
 def parse_worlds(text: str) -> range:
-    """``"0:300:2"`` (start:stop:step, stop exclusive), ``"0:300"`` or ``"12"`` -> a range."""
+    """``"0:300:2"`` (start:stop:step, stop exclusive), ``"0:300"`` or ``"12"`` -> a range.
+
+    Examples
+    --------
+    >>> parse_worlds("0:10:2"), parse_worlds("7")
+    (range(0, 10, 2), range(7, 8))
+    """
     parts = str(text).strip().split(":")
     try:
         nums = [int(p) for p in parts]
@@ -72,7 +86,13 @@ def parse_worlds(text: str) -> range:
 
 
 def int_list(values: Sequence[int], limit: int = 6) -> str:
-    """``0, 2, ..., 298`` for an arithmetic run, else the first values, ``...`` and the last."""
+    """``0, 2, ..., 298`` for an arithmetic run, else the first values, ``...`` and the last.
+
+    Examples
+    --------
+    >>> int_list(range(0, 300, 2))
+    '0, 2, ..., 298'
+    """
     vals = list(values)
     if len(vals) <= limit:
         return ", ".join(map(str, vals))

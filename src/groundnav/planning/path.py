@@ -19,6 +19,16 @@ class Path:
     or goal inside the inflation zone the nodes are (cell, phase) pairs, so a zone cell may be
     listed twice). ``notes`` says what the planner had to do beyond the plain search (e.g.
     leaving an inflation zone).
+
+    Examples
+    --------
+    >>> import groundnav as gn
+    >>> grid = gn.OccupancyGrid.from_ascii("\\n".join(["....", ".##.", "...."]))
+    >>> path = gn.plan(grid, (0.5, 0.5), (3.5, 2.5))  # no corner cutting past the block
+    >>> len(path), round(path.cost, 4), path.points[-1].tolist()
+    (6, 5.0, [3.5, 2.5])
+    >>> sorted(path.as_dict())
+    ['cost', 'expanded', 'planner', 'points', 'weight']
     """
 
     points: np.ndarray

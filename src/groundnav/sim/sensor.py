@@ -17,6 +17,21 @@ class RangeSensor:
     An obstacle point is seen when it is within ``range`` metres of the sensor and the straight
     ray to it is not blocked by another obstacle disc (radius ``obstacle_radius``) or an occupied
     cell of the true ``grid``. Discs of radius 0 (plain points) occlude nothing.
+
+    Parameters
+    ----------
+    range : float
+        Sensing range (m), > 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> sensor = RangeSensor(3.0)
+    >>> pts = np.array([[1.0, 0.0], [2.0, 0.0], [5.0, 0.0]])
+    >>> sensor.visible((0.0, 0.0), pts).tolist()  # points occlude nothing
+    [True, True, False]
+    >>> sensor.visible((0.0, 0.0), pts, obstacle_radius=0.3).tolist()  # the first hides the second
+    [True, False, False]
     """
 
     range: float
@@ -33,7 +48,26 @@ class RangeSensor:
         occluders: np.ndarray | None = None,
         grid: OccupancyGrid | None = None,
     ) -> np.ndarray:
-        """Boolean mask over ``points`` (M, 2): which ones the sensor sees from ``origin``."""
+        """Which of ``points`` the sensor sees from ``origin``.
+
+        Parameters
+        ----------
+        origin : (float, float)
+            Sensor position (m).
+        points : ndarray, shape (M, 2)
+            Candidate obstacle centres (m).
+        obstacle_radius : float
+            Radius (m) of every obstacle disc, targets and occluders alike.
+        occluders : ndarray, shape (O, 2), optional
+            Discs that may block the view (default: ``points`` themselves).
+        grid : OccupancyGrid, optional
+            Occupied cells that block the view too (a map file's walls).
+
+        Returns
+        -------
+        ndarray of bool, shape (M,)
+            True where the point is in range and in line of sight.
+        """
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
         o = np.asarray(origin, dtype=float)
         rel = pts - o

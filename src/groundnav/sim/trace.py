@@ -110,6 +110,13 @@ class Trace:
 
         Non-finite numbers become ``None`` (JSON null): e.g. ``min_clearance`` of a run with no
         obstacles at all is infinite, which strict JSON cannot represent.
+
+        Examples
+        --------
+        >>> import groundnav as gn
+        >>> s = gn.run(gn.get_scenario("subgoal-12x12")).summary()
+        >>> s["outcome"], s["collisions"], s["replans"] > 0
+        ('reached', 0, True)
         """
         if not self.metrics:
             return {"outcome": self.outcome.value}
