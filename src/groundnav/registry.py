@@ -58,6 +58,8 @@ class Registry:
         self.kind = kind
         self.group = group
         self._entries: dict[str, Factory | str] = dict(builtins or {})
+        #: The names groundnav itself provides (sorted).
+        self.builtins: tuple[str, ...] = tuple(sorted(builtins or {}))
 
     def register(self, name: str, factory: Factory, *, replace: bool = False) -> None:
         """Add ``factory`` under ``name``; an existing name needs ``replace=True``.

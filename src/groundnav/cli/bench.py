@@ -20,6 +20,8 @@ from groundnav.cli.common import (
     progress_bar,
 )
 from groundnav.errors import ConfigError
+from groundnav.registry import OBJECTIVES
+from groundnav.robot import SHAPES
 
 app = typer.Typer(help="Benchmarks on public data (MovingAI grids, BARN worlds).",
                   no_args_is_help=True)
@@ -27,8 +29,7 @@ app = typer.Typer(help="Benchmarks on public data (MovingAI grids, BARN worlds).
 #: Default output folders (git-ignored in a checkout).
 MOVINGAI_OUT = FsPath("bench-movingai")
 BARN_OUT = FsPath("bench-barn")
-ROBOTS = ("circle", "rectangle")
-OBJECTIVES = ("pythonrobotics", "ros", "fox1997")
+
 
 
 @app.command("movingai")
@@ -102,12 +103,10 @@ def barn(
     from groundnav.experiments.barn import bench_barn
     from groundnav.scenarios import parse_assignment
 
-    if robot not in ROBOTS:
-        raise ConfigError(f"--robot must be circle or rectangle, got {robot!r}")
+    if robot not in SHAPES:
+        raise ConfigError(f"--robot must be one of {list(SHAPES)}, got {robot!r}")
     if objective not in OBJECTIVES:
-        raise ConfigError(
-            f"--objective must be pythonrobotics, ros or fox1997, got {objective!r}"
-        )
+        raise ConfigError(f"--objective must be one of {OBJECTIVES.names()}, got {objective!r}")
     over = dict(parse_assignment(s) for s in (set_ or []))
     with progress_bar("bench barn", not as_json) as cb:
         res = bench_barn(worlds, data, robot, sensor_range, workers, executor, scheduler,

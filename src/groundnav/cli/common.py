@@ -19,6 +19,7 @@ import typer
 from typer.core import TyperCommand
 
 from groundnav.errors import ConfigError, GroundnavError
+from groundnav.registry import PLANNERS
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -148,7 +149,7 @@ def check_outputs(plot: FsPath | None = None, animate: FsPath | None = None,
 
 # --------------------------------------------------------------------------- planner specs
 #: The global planners a spec may name.
-PLANNER_NAMES = ("dijkstra", "astar")
+PLANNER_NAMES = tuple(reversed(PLANNERS.builtins))  # ("dijkstra", "astar"): the grid planners
 _SPEC = re.compile(rf"^({'|'.join(PLANNER_NAMES)})(?::([^:]+))?$")
 
 
