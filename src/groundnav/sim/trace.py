@@ -34,7 +34,11 @@ class Event:
 
 @dataclass
 class Metrics:
-    """Summary numbers of a run (SI units)."""
+    """Summary numbers of a run (SI units).
+
+    ``mean_step_ms`` is the mean wall time of a control step (sense, plan, command, move)
+    without the first one, which in a fresh process includes compiling the kernels.
+    """
 
     outcome: str
     time: float
@@ -296,7 +300,7 @@ class TraceRecorder:
             path_length=round(length, 6),
             min_clearance=round(float(tr.clearances.min()), 6) if len(self.clearances) else 0.0,
             collisions=int(outcome == Outcome.COLLISION),
-            mean_step_ms=round(float(np.mean(self.step_ms)), 4) if self.step_ms else 0.0,
+            mean_step_ms=_mean_step_ms(self.step_ms),
             replans=self.replans,
             recoveries=self.recoveries,
             subgoals_reached=int(subgoals_reached),
@@ -307,3 +311,9 @@ class TraceRecorder:
             reason=reason,
         )
         return tr
+
+
+def _mean_step_ms(step_ms: list[float]) -> float:
+    """Mean step time (ms) without the first step (compile time in a fresh process)."""
+    warm = step_ms[1:] if len(step_ms) > 1 else step_ms
+    return round(float(np.mean(warm)), 4) if warm else 0.0
