@@ -9,7 +9,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from groundnav.errors import ConfigError, MapError
+import groundnav as gn
+from groundnav import grid as grid_module
+from groundnav.errors import ConfigError, MapError, OutOfBounds, PlanningError
 from groundnav.grid import OccupancyGrid
 
 
@@ -228,3 +230,95 @@ def test_from_ascii_errors_name_the_line() -> None:
         OccupancyGrid.from_ascii("..x\n")
     with pytest.raises(MapError, match="empty"):
         OccupancyGrid.from_ascii("\n\n")
+
+
+# ----------------------------------------------------------------- overflow and the cell budget
+def one_line(exc: pytest.ExceptionInfo[BaseException]) -> str:
+    msg = str(exc.value)
+    assert "\n" not in msg and len(msg) <= 300, msg
+    return msg
+
+
+@pytest.mark.parametrize(
+    ("bounds", "resolution"),
+    [
+        ((0.0, 1.0, 0.0, 1.0), 1e-320),  # 1 / 1e-320 cells per axis is inf
+        ((-1.7e308, 1.7e308, 0.0, 1.0), 1.0),  # xmax - xmin overflows to inf
+        ((0.0, 1.0, -1.7e308, 1.7e308), 1e300),
+        ((0.0, 12.0, 0.0, 12.0), 0.001),  # 12,001^2 = 144M cells, finite but above the budget
+    ],
+)
+def test_from_points_refuses_overflowing_or_oversized_grids_before_allocating(
+    bounds: tuple[float, float, float, float], resolution: float
+) -> None:
+    with pytest.raises(MapError, match=r"bounds x \[.*at resolution .* cells \(grid.MAX_CELLS\)"
+                       ) as info:
+        OccupancyGrid.from_points([], [], resolution, bounds=bounds)
+    assert f"{grid_module.MAX_CELLS:,}" in one_line(info)
+
+
+def test_from_points_refuses_huge_point_extent() -> None:
+    with pytest.raises(MapError, match="obstacle points spanning") as info:
+        OccupancyGrid.from_points([-1.7e308, 1.7e308], [0.0, 0.0], 1.0)
+    one_line(info)
+
+
+def test_cell_budget_is_the_documented_constant() -> None:
+    # 8192 x 8192 passes the size check exactly; one more row does not (checked without
+    # building the grid: the count check comes before np.zeros)
+    side = 8192
+    assert grid_module.MAX_CELLS == side * side
+    with pytest.raises(MapError, match="8193 x 8192"):
+        OccupancyGrid(np.zeros((side + 1, side), dtype=bool))
+
+
+def test_point_far_outside_given_bounds_is_named() -> None:
+    with pytest.raises(MapError, match=r"obstacle point \(1e\+308, 0\) lies outside bounds"):
+        OccupancyGrid.from_points([1e308], [0.0], 1.0, bounds=(0.0, 1.0, 0.0, 1.0))
+
+
+def test_infinite_extent_is_refused() -> None:
+    with pytest.raises(MapError, match=r"resolution 1e\+308 .*infinite map extent") as info:
+        OccupancyGrid(np.zeros((2, 2), dtype=bool), 1e308)
+    one_line(info)
+    with pytest.raises(MapError, match="infinite map extent"):
+        OccupancyGrid(np.zeros((1, 1), dtype=bool), 1e308, (1.7e308, 0.0))
+    assert OccupancyGrid(np.zeros((1, 1), dtype=bool), 1e308).extent[1] == 1e308
+
+
+@pytest.mark.parametrize("x", [1e308, -1e308, float("inf"), -float("inf"), 1e19])
+def test_world_to_cell_far_points_are_out_of_bounds_not_overflow(x: float) -> None:
+    grid = OccupancyGrid(np.zeros((3, 4), dtype=bool), 0.5, (-1.0, 2.0))
+    r, c = grid.world_to_cell(x, 2.25)
+    assert r == 0 and not grid.in_bounds(r, c)
+    assert abs(c) == grid_module.MAX_INDEX and math.copysign(1, c) == math.copysign(1, x)
+    rows, cols = grid.world_to_cell(np.array([x, 0.0]), np.array([2.25, x]))
+    assert rows.dtype == np.int64 and cols.dtype == np.int64
+    assert (rows[0], cols[1]) == (0, 2)  # the ordinary coordinates keep their exact cells
+    assert not grid.in_bounds(rows, cols).any()
+    assert not grid.is_occupied_at(0.0, 2.25) and grid.is_occupied_at(x, 2.25)
+
+
+def test_world_to_cell_nan_is_a_config_error() -> None:
+    grid = OccupancyGrid(np.zeros((3, 4), dtype=bool))
+    with pytest.raises(ConfigError, match="NaN"):
+        grid.world_to_cell(float("nan"), 0.0)
+    with pytest.raises(ConfigError, match="NaN"):
+        grid.world_to_cell(np.array([0.0]), np.array([np.nan]))
+
+
+@pytest.mark.parametrize("point", [(1e308, 0.0), (0.5, -1e308), (float("inf"), 0.5)])
+def test_plan_with_huge_coordinates_is_out_of_bounds_naming_the_point(
+    point: tuple[float, float],
+) -> None:
+    grid = OccupancyGrid.from_ascii("....\n....")
+    finite = all(math.isfinite(v) for v in point)
+    kind: type[Exception] = OutOfBounds if finite else ConfigError
+    with pytest.raises(kind) as info:
+        gn.plan(grid, point, (3.5, 1.5))
+    msg = one_line(info)
+    if finite:
+        assert f"({point[0]:g}, {point[1]:g})" in msg and "outside the map" in msg
+        assert issubclass(kind, PlanningError)
+    with pytest.raises(kind):
+        gn.plan(grid, (0.5, 0.5), point)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import reprlib
+
 
 class GroundnavError(Exception):
     """Base class of every error groundnav raises on purpose."""
@@ -33,3 +35,32 @@ class GoalOccupied(PlanningError):
 
 class NoPathFound(PlanningError):
     """The goal cannot be reached from the start."""
+
+
+def short_repr(value: object, limit: int = 80) -> str:
+    """``repr(value)`` cut to at most ``limit`` characters, on one line, in bounded time.
+
+    Error messages show user values through this so that a huge or deeply shared value (a YAML
+    alias bomb expands to billions of elements) cannot make the message itself slow or long:
+    containers are summarised by :class:`reprlib.Repr` (a few items per level, a few levels),
+    and a long result keeps its head and tail around ``...``.
+    """
+    text = _REPR.repr(value)
+    text = text.replace("\n", "\\n").replace("\r", "\\r")
+    if len(text) <= limit:
+        return text
+    keep = max(limit - 3, 2)
+    head = (keep + 1) // 2
+    return text[:head] + "..." + text[len(text) - (keep - head):]
+
+
+def _make_repr() -> reprlib.Repr:
+    r = reprlib.Repr()
+    r.maxlevel = 3
+    r.maxlist = r.maxtuple = r.maxset = r.maxfrozenset = r.maxdeque = r.maxarray = 6
+    r.maxdict = 4
+    r.maxstring = r.maxother = r.maxlong = 200
+    return r
+
+
+_REPR = _make_repr()

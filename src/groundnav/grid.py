@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from groundnav.errors import MapError
+from groundnav.errors import ConfigError, MapError, short_repr
 from groundnav.geometry import require_finite, require_positive
 
 BLOCKED_CHARS = frozenset("#@OTWX")
@@ -41,17 +41,26 @@ class OccupancyGrid:
         occ = np.array(self.occupied, dtype=bool, copy=True)
         if occ.ndim != 2 or occ.shape[0] == 0 or occ.shape[1] == 0:
             raise MapError(f"occupied must be a non-empty 2D array, got shape {occ.shape}")
+        _check_size(*occ.shape)
         occ.setflags(write=False)
         object.__setattr__(self, "occupied", occ)
-        object.__setattr__(
-            self, "resolution", require_positive("resolution", self.resolution)
-        )
-        ox, oy = self.origin
-        object.__setattr__(
-            self,
-            "origin",
-            (require_finite("origin.x", ox), require_finite("origin.y", oy)),
-        )
+        res = require_positive("resolution", self.resolution)
+        object.__setattr__(self, "resolution", res)
+        try:
+            ox, oy = self.origin
+        except (TypeError, ValueError):
+            raise ConfigError(
+                f"origin must be an (x, y) pair in metres, got {short_repr(self.origin)}"
+            ) from None
+        ox, oy = require_finite("origin.x", ox), require_finite("origin.y", oy)
+        object.__setattr__(self, "origin", (ox, oy))
+        far = (ox + occ.shape[1] * res, oy + occ.shape[0] * res)
+        if not all(math.isfinite(v) for v in far):
+            raise MapError(
+                f"resolution {res!r} m with {occ.shape[0]} x {occ.shape[1]} cells from origin "
+                f"({ox:g}, {oy:g}) gives an infinite map extent; the far corner must be a "
+                "finite float (use a smaller resolution)"
+            )
         if self.unknown is not None:
             unk = np.array(self.unknown, dtype=bool, copy=True)
             if unk.shape != occ.shape:
@@ -146,19 +155,41 @@ class OccupancyGrid:
             if xs.size == 0:
                 raise MapError("from_points needs obstacle points or explicit bounds")
             xmin, xmax, ymin, ymax = xs.min(), xs.max(), ys.min(), ys.max()
+            what = "obstacle points spanning"
         else:
-            if len(bounds) != 4:
-                raise MapError(f"bounds must be (xmin, xmax, ymin, ymax), got {bounds!r}")
+            what = "bounds"
+            try:
+                n = len(bounds)
+            except TypeError:
+                n = -1
+            if n != 4:
+                raise MapError(
+                    f"bounds must be 4 numbers (xmin, xmax, ymin, ymax), got {short_repr(bounds)}"
+                )
             xmin, xmax, ymin, ymax = (require_finite("bounds", b) for b in bounds)
             if xmax <= xmin or ymax <= ymin:
-                raise MapError(f"bounds must have xmin < xmax and ymin < ymax, got {bounds!r}")
-        cols = int(math.floor((xmax - xmin) / res + 0.5 + _EPS)) + 1
-        rows = int(math.floor((ymax - ymin) / res + 0.5 + _EPS)) + 1
-        _check_size(rows, cols)
+                raise MapError(
+                    f"bounds must have xmin < xmax and ymin < ymax, got {short_repr(bounds)}"
+                )
+        # cell counts as floats first: a tiny resolution or huge bounds overflow int()
+        with np.errstate(over="ignore"):
+            spans = (np.float64(xmax) - xmin, np.float64(ymax) - ymin)
+            cols_f, rows_f = (math.floor(s / res + 0.5 + _EPS) + 1.0 if math.isfinite(s / res)
+                              else math.inf for s in spans)
+        if not cols_f * rows_f <= MAX_CELLS:
+            raise MapError(
+                f"{what} x [{xmin:g}, {xmax:g}], y [{ymin:g}, {ymax:g}] at resolution {res:g} m "
+                f"give {cols_f:.3g} x {rows_f:.3g} cells; at most {MAX_CELLS:,} cells "
+                "(grid.MAX_CELLS) are allowed: use a coarser resolution or smaller bounds"
+            )
+        cols, rows = int(cols_f), int(rows_f)
         occ = np.zeros((rows, cols), dtype=bool)
         if xs.size:
-            c = np.floor((xs - xmin) / res + 0.5 + _EPS).astype(np.int64)
-            r = np.floor((ys - ymin) / res + 0.5 + _EPS).astype(np.int64)
+            with np.errstate(over="ignore"):
+                c_f = np.floor((xs - xmin) / res + 0.5 + _EPS)
+                r_f = np.floor((ys - ymin) / res + 0.5 + _EPS)
+            c = np.clip(c_f, -1, cols).astype(np.int64)
+            r = np.clip(r_f, -1, rows).astype(np.int64)
             outside = (c < 0) | (c >= cols) | (r < 0) | (r >= rows)
             if outside.any():
                 i = int(np.argmax(outside))
@@ -189,10 +220,28 @@ class OccupancyGrid:
         return (ox, ox + self.cols * self.resolution, oy, oy + self.rows * self.resolution)
 
     def world_to_cell(self, x: float | np.ndarray, y: float | np.ndarray):
-        """(row, col) of the cell containing world point (x, y) (floor; may be out of bounds)."""
+        """(row, col) of the cell containing world point (x, y) (floor; may be out of bounds).
+
+        Indices are clipped to +-``MAX_INDEX``, so a point however far away (1e308, inf) gives an
+        out-of-bounds cell instead of an integer overflow; NaN raises ConfigError.
+        """
         ox, oy = self.origin
-        col = np.floor((np.asarray(x, dtype=float) - ox) / self.resolution + _EPS)
-        row = np.floor((np.asarray(y, dtype=float) - oy) / self.resolution + _EPS)
+        try:
+            xs, ys = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        except (TypeError, ValueError):
+            raise ConfigError(
+                f"world point must be numbers (x, y) in metres, got ({short_repr(x, 40)}, "
+                f"{short_repr(y, 40)})"
+            ) from None
+        if np.isnan(xs).any() or np.isnan(ys).any():
+            raise ConfigError(
+                f"world point must not be NaN, got ({short_repr(x, 40)}, {short_repr(y, 40)})"
+            )
+        with np.errstate(over="ignore"):
+            col = np.floor((xs - ox) / self.resolution + _EPS)
+            row = np.floor((ys - oy) / self.resolution + _EPS)
+        col = np.clip(col, -MAX_INDEX, MAX_INDEX)
+        row = np.clip(row, -MAX_INDEX, MAX_INDEX)
         if np.ndim(col) == 0:
             return int(row), int(col)
         return row.astype(np.int64), col.astype(np.int64)
@@ -265,13 +314,22 @@ class OccupancyGrid:
         )
 
 
-MAX_CELLS = 400_000_000
+#: The cell budget: no OccupancyGrid has more than 2**26 = 67,108,864 cells (8192 x 8192, the
+#: image limit too). Sizes are checked against it before any array is allocated (from_points,
+#: the map loaders, the constructor before derived grids are built). Why this number: the
+#: float64 distance field of such a grid takes 512 MiB and scipy's exact EDT needs about as much
+#: again for its feature transform, ~1 GiB at peak beside the 64 MiB boolean grid.
+MAX_CELLS: int = 8192 * 8192
+
+#: world_to_cell clips indices to +-MAX_INDEX: every clipped index is outside any grid (sides are
+#: at most MAX_CELLS), and index arithmetic such as ``row * cols`` cannot overflow int64.
+MAX_INDEX: int = 2**31
 
 
 def _check_size(rows: int, cols: int) -> None:
     """Refuse grids too large to allocate before allocating them."""
     if rows <= 0 or cols <= 0 or rows * cols > MAX_CELLS:
         raise MapError(
-            f"grid of {rows} x {cols} cells is not allowed (must be 1..{MAX_CELLS:,} cells); "
-            "use a coarser resolution"
+            f"grid of {rows} x {cols} cells is not allowed (must be 1..{MAX_CELLS:,} cells, "
+            "grid.MAX_CELLS); use a coarser resolution"
         )
