@@ -15,7 +15,7 @@ from PIL import Image
 from groundnav import maps
 from groundnav.errors import MapError
 from groundnav.grid import OccupancyGrid
-from groundnav.maps import image, ros
+from groundnav.maps import image, movingai, ros
 
 ROSMAPS = (
     "map_server_testmap/testmap.yaml",
@@ -94,7 +94,7 @@ def test_shared_rosmap_matches_image_classified_by_hand(shared_data: Path, name:
         px = np.asarray(im).astype(float)
     grey = px.mean(axis=2) if px.ndim == 3 else px
 
-    grid = ros.load(yaml_path)
+    grid = ros.load(yaml_path, ignore_yaw=True)  # testmap's origin yaw is 1 rad
     assert grid.shape == (height, width)
     assert grid.resolution == meta["resolution"]
     assert grid.origin == (meta["origin"][0], meta["origin"][1])
@@ -146,14 +146,20 @@ def test_willow_threshold_boundaries(shared_data: Path) -> None:
         assert grid.unknown[rows - 1 - y, x] == unknown, value
 
 
-def test_testmap_yaw_is_kept_in_metadata_but_grid_is_axis_aligned(shared_data: Path) -> None:
+def test_testmap_yaw_is_kept_in_metadata_and_refused_by_the_axis_aligned_grid(
+    shared_data: Path,
+) -> None:
     yaml_path = shared_data / "rosmaps/map_server_testmap/testmap.yaml"
     info = ros.load_metadata(yaml_path)
     assert info.origin == (2.0, 3.0, 1.0)
     assert info.origin_yaw == 1.0
     assert info.image == yaml_path.parent / "testmap.png"
     assert info.mode == "trinary"
-    grid = ros.load(yaml_path)
+    with pytest.raises(MapError, match=r"'origin'.*yaw 1\.0 rad is not supported.*axis-aligned"):
+        ros.load(yaml_path)
+    with pytest.raises(MapError, match="yaw 1.0 rad"):
+        maps.load(yaml_path)
+    grid = ros.load(yaml_path, ignore_yaw=True)
     assert grid.origin == (2.0, 3.0)
     assert grid.cell_to_world(0, 0) == pytest.approx((2.05, 3.05))
 
@@ -266,11 +272,36 @@ def test_raw_mode_values_are_percentages(tmp_path: Path) -> None:
     assert grid.unknown[0].tolist() == [False, False, True, True, False, False, True, True]
 
 
-def test_unknown_keys_are_ignored_and_mode_defaults_to_trinary(tmp_path: Path) -> None:
+def test_mode_defaults_to_trinary(tmp_path: Path) -> None:
     write_pgm(tmp_path / "m.pgm", [[0, 205, 254]])
-    path = write_yaml(tmp_path, comment_for_humans="hello", max_height=3.0)
+    path = write_yaml(tmp_path)
     assert ros.load_metadata(path).mode == "trinary"
     assert ros.load(path).unknown[0].tolist() == [False, True, False]
+
+
+@pytest.mark.parametrize(
+    ("key", "hint"), [("mdoe", "did you mean 'mode'"), ("max_height", "valid keys")]
+)
+def test_unknown_keys_are_refused_naming_the_valid_ones(
+    tmp_path: Path, key: str, hint: str
+) -> None:
+    # map_server ignores unknown keys; a typo in the optional `mode` would then load silently
+    # as trinary, so groundnav names it
+    write_pgm(tmp_path / "m.pgm", [[0, 205, 254]])
+    path = write_yaml(tmp_path, **{key: "raw"})
+    with pytest.raises(MapError, match=rf"unknown key '{key}'.*{hint}") as info:
+        ros.load(path)
+    msg = str(info.value)
+    assert "\n" not in msg and "image, resolution, origin, negate" in msg and "mode" in msg
+
+
+def test_nonzero_origin_yaw_is_refused_and_zero_yaw_accepted(tmp_path: Path) -> None:
+    write_pgm(tmp_path / "m.pgm", [[0, 254]])
+    with pytest.raises(MapError, match=r"yaw 0\.5 rad is not supported"):
+        ros.load(write_yaml(tmp_path, origin=[1.0, 2.0, 0.5]))
+    grid = ros.load(write_yaml(tmp_path, origin=[1.0, 2.0, -0.0]))
+    assert grid.origin == (1.0, 2.0)
+    assert grid.occupied[0].tolist() == [True, False]
 
 
 def test_absolute_image_path(tmp_path: Path) -> None:
@@ -547,3 +578,109 @@ def test_maps_load_missing_file(tmp_path: Path, name: str) -> None:
     with pytest.raises(MapError, match=name) as info:
         maps.load(tmp_path / name, resolution=None if name.endswith("yaml") else 1.0)
     assert ".yaml" in str(info.value) and ".map" in str(info.value)
+
+
+# ----------------------------------------------------------------- hostile paths and values
+def one_line(info: pytest.ExceptionInfo[BaseException], limit: int = 300) -> str:
+    msg = str(info.value)
+    assert "\n" not in msg and len(msg) <= limit, msg
+    return msg
+
+
+LONG = "x" * 300  # one path component over the 255-byte limit of Linux file systems
+
+
+@pytest.mark.parametrize("suffix", [".yaml", ".map", ".png"])
+def test_path_component_over_255_bytes_is_a_map_error(tmp_path: Path, suffix: str) -> None:
+    with pytest.raises(MapError, match="map file '.*xxx.*cannot be opened: File name too long"
+                       ) as info:
+        maps.load(tmp_path / (LONG + suffix), resolution=None if suffix == ".yaml" else 1.0)
+    one_line(info)
+
+
+def test_ros_image_name_over_255_bytes_names_the_key(tmp_path: Path) -> None:
+    path = write_yaml(tmp_path, image=LONG + ".pgm")
+    with pytest.raises(MapError, match="key 'image' names.*cannot be opened: File name too long"
+                       ) as info:
+        ros.load(path)
+    one_line(info)
+    with pytest.raises(MapError, match="NUL"):
+        ros.load(write_yaml(tmp_path, image="a\0.pgm"))
+
+
+def test_ros_yaml_path_over_255_bytes(tmp_path: Path) -> None:
+    with pytest.raises(MapError, match="File name too long") as info:
+        ros.load(tmp_path / (LONG + ".yaml"))
+    one_line(info)
+
+
+def test_image_resolution_with_infinite_extent_is_refused(tmp_path: Path) -> None:
+    path = write_pgm(tmp_path / "m.pgm", [[0, 254]])
+    with pytest.raises(MapError, match=r"resolution 1e\+308 .*infinite map extent") as info:
+        image.load(path, resolution=1e308)
+    one_line(info)
+    with pytest.raises(MapError, match="infinite map extent"):
+        maps.load(path, resolution=1e308)
+    with pytest.raises(MapError, match="infinite map extent"):
+        ros.load(write_yaml(tmp_path, resolution=1e308))
+    assert image.load(path, resolution=1e300).extent[1] == 2e300  # large but finite is fine
+
+
+def test_ros_yaml_depth_and_alias_limits(tmp_path: Path) -> None:
+    path = tmp_path / "m.yaml"
+    path.write_text("image: " + "[" * 100 + "]" * 100 + "\n")
+    with pytest.raises(MapError, match="nested deeper than 64 levels") as info:
+        ros.load(path)
+    one_line(info)
+    lines = ["a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]"]
+    lines += [f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 10)}]" for i in range(1, 10)]
+    path.write_text("\n".join(lines) + "\n")  # 10^10 values once expanded
+    with pytest.raises(MapError, match="more than 500,000 values once aliases are expanded"
+                       ) as info:
+        ros.load(path)
+    one_line(info)
+
+
+def test_ros_yaml_not_utf8(tmp_path: Path) -> None:
+    path = tmp_path / "m.yaml"
+    path.write_bytes(b"image: m.pgm\nresolution: 0.05 # \xff\xfe\n")
+    with pytest.raises(MapError, match=r"m.yaml.*byte 32 is not valid UTF-8") as info:
+        ros.load(path)
+    one_line(info)
+
+
+@pytest.mark.parametrize(
+    ("field", "text", "match"),
+    [
+        (4, "1_0", r"start_x must be an integer, got '1_0'"),  # int() would read 10
+        (5, "+1", r"start_y must be an integer, got '\+1'"),
+        (6, " 1", r"goal_x must be an integer, got ' 1'"),
+        (2, "9" * 19, r"width must be an integer, got '9{19}' \(plain digits 0-9, at most 18\)"),
+        (8, "1_0.5", r"optimal_length must be a decimal number >= 0, got '1_0.5'"),
+        (8, "inf", r"optimal_length must be a decimal number"),
+        (8, "-1.5", r"optimal_length must be a decimal number >= 0"),
+        (8, "1e999", r"optimal_length must be a decimal number"),
+    ],
+)
+def test_movingai_scen_fields_are_parsed_strictly(
+    tmp_path: Path, field: int, text: str, match: str
+) -> None:
+    fields = ["0", "m.map", "12", "12", "1", "1", "2", "1", "1.0"]
+    fields[field] = text
+    path = tmp_path / "m.map.scen"
+    path.write_text("version 1\n" + "\t".join(fields) + "\n")
+    with pytest.raises(MapError, match="line 2: " + match) as info:
+        movingai.load_scenarios(path)
+    one_line(info)
+    fields[field] = {8: "1.5e0"}.get(field, "10")
+    path.write_text("version 1\n" + "\t".join(fields) + "\n")
+    (problem,) = movingai.load_scenarios(path)
+    assert problem.optimal_length == (1.5 if field == 8 else 1.0)
+
+
+def test_movingai_header_digits_are_bounded(tmp_path: Path) -> None:
+    path = tmp_path / "m.map"
+    path.write_text("type octile\nheight " + "9" * 5000 + "\nwidth 2\nmap\n")
+    with pytest.raises(MapError, match="line 2 must be 'height <positive int>'") as info:
+        movingai.load_map(path)
+    one_line(info)

@@ -11,9 +11,10 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from groundnav.errors import MapError
+from groundnav.errors import MapError, short_repr
 from groundnav.grid import OccupancyGrid
 from groundnav.maps import image, movingai, ros
+from groundnav.maps._files import is_file, shown
 
 __all__ = ["ACCEPTED_SUFFIXES", "image", "load", "movingai", "ros"]
 
@@ -52,18 +53,19 @@ def load(
     accepted = ", ".join(ACCEPTED_SUFFIXES)
     if suffix not in ACCEPTED_SUFFIXES:
         raise MapError(
-            f"map file {str(p)!r} has suffix {p.suffix!r}, which groundnav cannot read; "
+            f"map file {shown(p)} has suffix {short_repr(p.suffix, 40)}, which groundnav cannot "
+            "read; "
             f"accepted suffixes: {accepted}"
         )
-    if not p.is_file():
+    if not is_file(p, "map file"):
         raise MapError(
-            f"map file {str(p)!r} does not exist or is not a file (accepted suffixes: {accepted})"
+            f"map file {shown(p)} does not exist or is not a file (accepted suffixes: {accepted})"
         )
     if suffix in YAML_SUFFIXES:
         if resolution is not None:
             raise MapError(
-                f"resolution ({resolution!r}) cannot be given for {str(p)!r}: a map_server YAML "
-                "sets its own resolution; drop --resolution"
+                f"resolution ({short_repr(resolution)}) cannot be given for {shown(p)}: a "
+                "map_server YAML sets its own resolution; drop --resolution"
             )
         from groundnav.maps import ros
 
@@ -78,6 +80,6 @@ def load(
         return _apply_unknown(grid, unknown_free)
     if resolution is None:
         raise MapError(
-            f"image map {str(p)!r} needs a resolution in m/pixel (--resolution), got none"
+            f"image map {shown(p)} needs a resolution in m/pixel (--resolution), got none"
         )
     return _apply_unknown(image.load(p, resolution, origin), unknown_free)

@@ -22,8 +22,9 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from groundnav.errors import MapError
+from groundnav.errors import MapError, short_repr
 from groundnav.grid import MAX_CELLS, OccupancyGrid
+from groundnav.maps._files import is_file, shown
 
 #: Pillow format names groundnav accepts (Pillow reads PGM/PPM/PBM with its "PPM" plugin).
 PILLOW_FORMATS: tuple[str, ...] = ("PNG", "PPM", "BMP", "JPEG", "GIF", "TIFF")
@@ -63,6 +64,11 @@ class Channels:
         return self.colour_sum.shape  # type: ignore[return-value]
 
 
+def _why(exc: BaseException) -> str:
+    """A decoder's complaint, short and on one line."""
+    return short_repr(str(exc) or type(exc).__name__, 120)[1:-1]
+
+
 def _limit() -> int:
     return min(MAX_IMAGE_PIXELS, MAX_CELLS)
 
@@ -71,27 +77,28 @@ def _limit() -> int:
 def open_image(path: str | os.PathLike[str]) -> Iterator[Image.Image]:
     """Open an image lazily; refuse it, before decoding, when missing, corrupt or too big."""
     p = Path(path)
-    if not p.is_file():
-        raise MapError(f"image file {str(p)!r} does not exist or is not a file")
+    if not is_file(p, "image file"):
+        raise MapError(f"image file {shown(p)} does not exist or is not a file")
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error", Image.DecompressionBombWarning)
             im = Image.open(p, formats=list(PILLOW_FORMATS))
     except (Image.DecompressionBombError, Image.DecompressionBombWarning) as exc:
         raise MapError(
-            f"image {str(p)!r} is refused as too large to decode safely "
+            f"image {shown(p)} is refused as too large to decode safely "
             f"(limit {_limit():,} pixels): {exc}"
         ) from None
-    except (OSError, SyntaxError, ValueError, EOFError) as exc:
+    except Exception as exc:  # Pillow's decoders raise many types on corrupt files
         raise MapError(
-            f"cannot read image {str(p)!r} ({exc}); supported formats: {', '.join(PILLOW_FORMATS)}"
+            f"cannot read image {shown(p)} ({_why(exc)}); supported formats: "
+            f"{', '.join(PILLOW_FORMATS)}"
         ) from None
     with im:
         width, height = im.size
         limit = _limit()
         if width <= 0 or height <= 0 or width * height > limit:
             raise MapError(
-                f"image {str(p)!r} is {width} x {height} = {width * height:,} pixels; "
+                f"image {shown(p)} is {width} x {height} = {width * height:,} pixels; "
                 f"groundnav decodes at most {limit:,} pixels (1..{limit:,}). "
                 "Downscale the image or crop it"
             )
@@ -108,7 +115,7 @@ def _decode(im: Image.Image, path: Path) -> Channels:
         return Channels(grey * 3, None)
     if mode == "F":
         raise MapError(
-            f"image {str(path)!r} has floating-point pixels (mode 'F'); "
+            f"image {shown(path)} has floating-point pixels (mode 'F'); "
             "save it as 8-bit grey or RGB"
         )
     if mode == "P":
@@ -141,8 +148,8 @@ def read_channels(path: str | os.PathLike[str]) -> Channels:
             return _decode(im, p)
         except MapError:
             raise
-        except (OSError, SyntaxError, ValueError, EOFError) as exc:
-            raise MapError(f"cannot decode image {str(p)!r}: {exc}") from None
+        except Exception as exc:  # Pillow's decoders raise many types on corrupt files
+            raise MapError(f"cannot decode image {shown(p)}: {_why(exc)}") from None
 
 
 def check_resolution(resolution: float | None) -> float:
@@ -151,9 +158,13 @@ def check_resolution(resolution: float | None) -> float:
     try:
         res = float(resolution)
     except (TypeError, ValueError):
-        raise MapError(f"resolution must be a number > 0 (m/pixel), got {resolution!r}") from None
+        raise MapError(
+            f"resolution must be a number > 0 (m/pixel), got {short_repr(resolution)}"
+        ) from None
     if not math.isfinite(res) or res <= 0:
-        raise MapError(f"resolution must be finite and > 0 (m/pixel), got {resolution!r}")
+        raise MapError(
+            f"resolution must be finite and > 0 (m/pixel), got {short_repr(resolution)}"
+        )
     return res
 
 
@@ -175,15 +186,19 @@ def load(
     try:
         thr = float(threshold)
     except (TypeError, ValueError):
-        raise MapError(f"threshold must be a number in [0, 1], got {threshold!r}") from None
+        raise MapError(
+            f"threshold must be a number in [0, 1], got {short_repr(threshold)}"
+        ) from None
     if not 0.0 <= thr <= 1.0:
-        raise MapError(f"threshold must be in [0, 1], got {threshold!r}")
+        raise MapError(f"threshold must be in [0, 1], got {short_repr(threshold)}")
     try:
         ox, oy = (float(v) for v in origin)
     except (TypeError, ValueError):
-        raise MapError(f"origin must be two numbers (x, y) in metres, got {origin!r}") from None
+        raise MapError(
+            f"origin must be two numbers (x, y) in metres, got {short_repr(origin)}"
+        ) from None
     if not (math.isfinite(ox) and math.isfinite(oy)):
-        raise MapError(f"origin must be finite, got {origin!r}")
+        raise MapError(f"origin must be finite, got {short_repr(origin)}")
     ch = read_channels(path)
     if ch.alpha is None:
         # Classify the 766 possible colour sums once, then index: exact and memory-light.

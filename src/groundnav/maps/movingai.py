@@ -13,6 +13,7 @@ missing final newline are accepted.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
@@ -20,8 +21,9 @@ from pathlib import Path
 import numpy as np
 
 from groundnav import grid as _grid
-from groundnav.errors import MapError
+from groundnav.errors import MapError, short_repr
 from groundnav.grid import OccupancyGrid
+from groundnav.maps._files import shown
 
 __all__ = ["MovingAIProblem", "load_map", "load_scenarios"]
 
@@ -40,12 +42,12 @@ def _read_lines(path: Path) -> list[str]:
     try:
         raw = path.read_bytes()
     except OSError as exc:
-        raise MapError(f"cannot read MovingAI file {str(path)!r}: {exc}") from None
+        raise MapError(f"cannot read MovingAI file {shown(path)}: {exc.strerror}") from None
     try:
         text = raw.decode("ascii")
     except UnicodeDecodeError as exc:
         raise MapError(
-            f"{path}: byte {exc.start} is not ASCII; MovingAI files are plain ASCII text"
+            f"{shown(path)}: byte {exc.start} is not ASCII; MovingAI files are plain ASCII text"
         ) from None
     return text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
 
@@ -53,11 +55,13 @@ def _read_lines(path: Path) -> list[str]:
 def _header_int(path: Path, lines: list[str], i: int, key: str) -> int:
     line = lines[i].strip() if i < len(lines) else ""
     parts = line.split()
-    if len(parts) != 2 or parts[0].lower() != key or not parts[1].isdigit():
-        raise MapError(f"{path}: line {i + 1} must be '{key} <positive int>', got {line!r}")
+    if len(parts) != 2 or parts[0].lower() != key or not _INT.fullmatch(parts[1]):
+        raise MapError(
+            f"{shown(path)}: line {i + 1} must be '{key} <positive int>', got {short_repr(line)}"
+        )
     value = int(parts[1])
     if value <= 0:
-        raise MapError(f"{path}: line {i + 1}: {key} must be > 0, got {value}")
+        raise MapError(f"{shown(path)}: line {i + 1}: {key} must be > 0, got {value}")
     return value
 
 
@@ -72,36 +76,39 @@ def load_map(path: str | PathLike[str]) -> OccupancyGrid:
     lines = _read_lines(p)
     first = lines[0].strip() if lines else ""
     if first.split() != ["type", "octile"]:
-        raise MapError(f"{p}: line 1 must be 'type octile', got {first!r}")
+        raise MapError(f"{shown(p)}: line 1 must be 'type octile', got {short_repr(first)}")
     height = _header_int(p, lines, 1, "height")
     width = _header_int(p, lines, 2, "width")
     if height * width > _grid.MAX_CELLS:
         raise MapError(
-            f"{p}: map of height {height} x width {width} = {height * width:,} cells exceeds "
-            f"the limit of {_grid.MAX_CELLS:,} cells"
+            f"{shown(p)}: map of height {height} x width {width} = {height * width:,} cells "
+            f"exceeds the limit of {_grid.MAX_CELLS:,} cells (grid.MAX_CELLS)"
         )
     tag = lines[3].strip() if len(lines) > 3 else ""
     if tag != "map":
-        raise MapError(f"{p}: line 4 must be 'map', got {tag!r}")
+        raise MapError(f"{shown(p)}: line 4 must be 'map', got {short_repr(tag)}")
     body = lines[4:]
     while body and body[-1] == "":
         body.pop()
     if len(body) != height:
         raise MapError(
-            f"{p}: expected {height} map rows (lines 5..{4 + height}) as declared by "
+            f"{shown(p)}: expected {height} map rows (lines 5..{4 + height}) as declared by "
             f"'height {height}', found {len(body)}"
         )
     codes = np.empty((height, width), dtype=np.uint8)
     for y, row in enumerate(body):
         if len(row) != width:
-            raise MapError(f"{p}: line {y + 5} has {len(row)} characters, expected width {width}")
+            raise MapError(
+                f"{shown(p)}: line {y + 5} has {len(row)} characters, expected width {width}"
+            )
         codes[y] = _LUT[np.frombuffer(row.encode("ascii"), dtype=np.uint8)]
     bad = np.argwhere(codes == 2)
     if bad.size:
         y, x = (int(v) for v in bad[0])
         raise MapError(
-            f"{p}: line {y + 5}, column {x + 1}: unknown character {body[y][x]!r}; "
-            f"expected one of {PASSABLE!r} (passable) or {BLOCKED!r} (blocked)"
+            f"{shown(p)}: line {y + 5}, column {x + 1}: unknown character "
+            f"{short_repr(body[y][x])}; expected one of {PASSABLE!r} (passable) or "
+            f"{BLOCKED!r} (blocked)"
         )
     return OccupancyGrid.from_array(codes == 1, 1.0, (0.0, 0.0), top_row_first=True)
 
@@ -128,6 +135,13 @@ class MovingAIProblem:
         return (self.height - 1 - self.goal_xy[1], self.goal_xy[0])
 
 
+#: Integers are plain ASCII digits (Python's int() would also take "1_0", "+1" or " 1"); 18
+#: digits keep every value inside int64.
+_MAX_DIGITS = 18
+_INT = re.compile(rf"[0-9]{{1,{_MAX_DIGITS}}}")
+#: The optimal length: digits with an optional fraction and exponent, no sign, inf or nan.
+_DECIMAL = re.compile(r"(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]{1,3})?")
+
 _FIELDS = ("bucket", "map", "width", "height", "start_x", "start_y", "goal_x", "goal_y")
 
 
@@ -135,35 +149,33 @@ def _parse_row(path: Path, lineno: int, line: str) -> MovingAIProblem:
     parts = line.split("\t")
     if len(parts) != 9:
         raise MapError(
-            f"{path}: line {lineno} has {len(parts)} tab-separated fields, expected 9 "
+            f"{shown(path)}: line {lineno} has {len(parts)} tab-separated fields, expected 9 "
             "(bucket, map, width, height, start_x, start_y, goal_x, goal_y, optimal_length)"
         )
     ints: dict[str, int] = {}
     for name, text in zip(_FIELDS, parts[:8], strict=False):
         if name == "map":
             continue
-        try:
-            ints[name] = int(text)
-        except ValueError:
+        if not _INT.fullmatch(text):
+            if text[:1] == "-" and _INT.fullmatch(text[1:]):
+                raise MapError(f"{shown(path)}: line {lineno}: {name} must be >= 0, got {text}")
             raise MapError(
-                f"{path}: line {lineno}: {name} must be an integer, got {text!r}"
-            ) from None
-        if ints[name] < 0:
-            raise MapError(f"{path}: line {lineno}: {name} must be >= 0, got {ints[name]}")
-    try:
-        length = float(parts[8])
-    except ValueError:
-        length = math.nan
-    if not math.isfinite(length) or length < 0:
+                f"{shown(path)}: line {lineno}: {name} must be an integer, got "
+                f"{short_repr(text)} (plain digits 0-9, at most {_MAX_DIGITS})"
+            )
+        ints[name] = int(text)
+    length = float(parts[8]) if _DECIMAL.fullmatch(parts[8]) else math.nan
+    if not math.isfinite(length):
         raise MapError(
-            f"{path}: line {lineno}: optimal_length must be a finite number >= 0, got {parts[8]!r}"
+            f"{shown(path)}: line {lineno}: optimal_length must be a decimal number >= 0, "
+            f"got {short_repr(parts[8])}"
         )
     w, h = ints["width"], ints["height"]
     for name, hi in (("start_x", w), ("start_y", h), ("goal_x", w), ("goal_y", h)):
         if ints[name] >= hi:
             bound = "width" if name.endswith("x") else "height"
             raise MapError(
-                f"{path}: line {lineno}: {name} = {ints[name]} is outside 0..{hi - 1} "
+                f"{shown(path)}: line {lineno}: {name} = {ints[name]} is outside 0..{hi - 1} "
                 f"({bound} {hi})"
             )
     return MovingAIProblem(
@@ -187,7 +199,7 @@ def load_scenarios(path: str | PathLike[str]) -> list[MovingAIProblem]:
     first = lines[0].strip() if lines else ""
     parts = first.split()
     if len(parts) != 2 or parts[0] != "version" or parts[1] not in ("1", "1.0"):
-        raise MapError(f"{p}: line 1 must be 'version 1', got {first!r}")
+        raise MapError(f"{shown(p)}: line 1 must be 'version 1', got {short_repr(first)}")
     return [
         _parse_row(p, i + 1, line.strip(" "))
         for i, line in enumerate(lines[1:], start=1)

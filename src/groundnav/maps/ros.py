@@ -8,7 +8,9 @@ ROS 1 ``map_server/src/image_loader.cpp`` (github.com/ros-planning/navigation):
 - Required keys: ``image`` (absolute, or relative to the YAML file's folder), ``resolution``
   (m/pixel), ``origin`` ``[x, y, yaw]`` (pose of the lower-left pixel), ``negate`` (0/1),
   ``occupied_thresh`` and ``free_thresh``. ``mode`` is optional: ``trinary`` (default),
-  ``scale`` or ``raw``. Other keys are ignored, as map_server ignores them.
+  ``scale`` or ``raw``. Unlike map_server, which ignores keys it does not know, groundnav
+  refuses them (naming the valid keys), so that a typo such as ``mdoe: raw`` is not silently
+  read as the default.
 - A pixel's shade is the mean of its channels; in trinary mode an alpha channel (opacity,
   255 = opaque) is averaged in with the colour channels, as map_server does. Occupancy is
   ``p = (255 - mean) / 255`` (``mean / 255`` with ``negate: 1``); a cell is occupied when
@@ -21,9 +23,12 @@ ROS 1 ``map_server/src/image_loader.cpp`` (github.com/ros-planning/navigation):
   thresholds above.
 - The image's top row is the top of the map (groundnav row ``rows - 1``).
 
-:class:`~groundnav.grid.OccupancyGrid` is axis-aligned: a nonzero origin yaw is kept in
-:class:`RosMapInfo` (see :func:`load_metadata`) but the grid ignores it, as "many parts of the
-system" do in ROS according to the map_server documentation.
+:class:`~groundnav.grid.OccupancyGrid` is axis-aligned. ROS says "many parts of the system"
+ignore the origin yaw; groundnav does not do so silently: :func:`load_metadata` keeps the yaw in
+:class:`RosMapInfo`, and :func:`load` refuses a nonzero yaw (every obstacle would be misplaced)
+unless called with ``ignore_yaw=True``.
+
+The YAML is read by :func:`groundnav.yamlsafe.load` (size, depth and alias limits).
 
 :func:`save` writes what ROS ``map_saver`` writes: a P5 PGM with 0 = occupied, 254 = free and
 205 = unknown, and a YAML with ``negate: 0``, ``occupied_thresh: 0.65``, ``free_thresh: 0.196``.
@@ -31,6 +36,7 @@ system" do in ROS according to the map_server documentation.
 
 from __future__ import annotations
 
+import difflib
 import math
 import os
 from dataclasses import dataclass
@@ -41,9 +47,11 @@ import numpy as np
 import yaml
 from PIL import Image
 
-from groundnav.errors import MapError
+from groundnav import yamlsafe
+from groundnav.errors import MapError, short_repr
 from groundnav.grid import OccupancyGrid
 from groundnav.maps import image as _image
+from groundnav.maps._files import is_file, read_bytes, shown
 
 __all__ = ["MODES", "RosMapInfo", "load", "load_metadata", "save"]
 
@@ -58,6 +66,9 @@ REQUIRED_KEYS: tuple[str, ...] = (
     "occupied_thresh",
     "free_thresh",
 )
+
+#: Every key a map YAML may hold: the required ones and ``mode``.
+KNOWN_KEYS: tuple[str, ...] = (*REQUIRED_KEYS, "mode")
 
 #: Pixel values map_saver writes.
 OCCUPIED_PIXEL = 0
@@ -84,46 +95,49 @@ class RosMapInfo:
 
     @property
     def origin_yaw(self) -> float:
-        """Yaw (rad) of the map origin; the axis-aligned OccupancyGrid ignores it."""
+        """Yaw (rad) of the map origin; :func:`load` refuses a nonzero one (see the module)."""
         return self.origin[2]
 
 
 # ----------------------------------------------------------------- YAML parsing and validation
 def _where(path: Path, key: str) -> str:
-    return f"{path}: key {key!r}"
+    return f"{shown(path)}: key {key!r}"
 
 
 def _number(path: Path, key: str, value: Any, valid: str) -> float:
     """A finite real number (YAML int or float, not a bool or string) or MapError."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise MapError(f"{_where(path, key)} must be {valid}, got {value!r}")
+        raise MapError(f"{_where(path, key)} must be {valid}, got {short_repr(value)}")
     v = float(value)
     if not math.isfinite(v):
-        raise MapError(f"{_where(path, key)} must be {valid}, got {value!r}")
+        raise MapError(f"{_where(path, key)} must be {valid}, got {short_repr(value)}")
     return v
 
 
 def _parse_yaml(path: Path) -> dict[str, Any]:
-    if not path.is_file():
-        raise MapError(f"map YAML file {str(path)!r} does not exist or is not a file")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MapError(f"cannot read map YAML file {str(path)!r}: {exc}") from None
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise MapError(f"{path}: not valid YAML ({exc})") from None
+    if not is_file(path, "map YAML file"):
+        raise MapError(f"map YAML file {shown(path)} does not exist or is not a file")
+    raw = read_bytes(path, "map YAML file")
+    doc = yamlsafe.load(raw, shown(path), error=MapError).data
     if not isinstance(doc, dict):
         raise MapError(
-            f"{path}: a map YAML must be a mapping with keys {', '.join(REQUIRED_KEYS)}; "
+            f"{shown(path)}: a map YAML must be a mapping with keys {', '.join(REQUIRED_KEYS)}; "
             f"got {type(doc).__name__}"
+        )
+    unknown = [k for k in doc if k not in KNOWN_KEYS]
+    if unknown:
+        key = unknown[0]
+        close = difflib.get_close_matches(str(key), KNOWN_KEYS, n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise MapError(
+            f"{shown(path)}: unknown key {short_repr(key, 40)}{hint}; valid keys: "
+            f"{', '.join(KNOWN_KEYS)}"
         )
     missing = [k for k in REQUIRED_KEYS if k not in doc]
     if missing:
         raise MapError(
-            f"{path}: missing required key(s) {', '.join(missing)}; a map_server YAML needs "
-            f"{', '.join(REQUIRED_KEYS)} (mode is optional, default trinary)"
+            f"{shown(path)}: missing required key(s) {', '.join(missing)}; a map_server YAML "
+            f"needs {', '.join(REQUIRED_KEYS)} (mode is optional, default trinary)"
         )
     return doc
 
@@ -135,7 +149,11 @@ def load_metadata(path: str | os.PathLike[str]) -> RosMapInfo:
 
     img = doc["image"]
     if not isinstance(img, str) or not img.strip():
-        raise MapError(f"{_where(p, 'image')} must be a non-empty file name, got {img!r}")
+        raise MapError(
+            f"{_where(p, 'image')} must be a non-empty file name, got {short_repr(img)}"
+        )
+    if "\0" in img:
+        raise MapError(f"{_where(p, 'image')} must not contain a NUL byte, got {short_repr(img)}")
     image_path = p.parent / img
 
     res = _number(p, "resolution", doc["resolution"], "a finite number > 0 (m/pixel)")
@@ -145,14 +163,15 @@ def load_metadata(path: str | os.PathLike[str]) -> RosMapInfo:
     origin = doc["origin"]
     if not isinstance(origin, (list, tuple)) or len(origin) != 3:
         raise MapError(
-            f"{_where(p, 'origin')} must be a list of 3 numbers [x, y, yaw], got {origin!r}"
+            f"{_where(p, 'origin')} must be a list of 3 numbers [x, y, yaw], got "
+            f"{short_repr(origin)}"
         )
     if not all(
         isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in origin
     ):
         raise MapError(
             f"{_where(p, 'origin')} must be 3 finite numbers [x (m), y (m), yaw (rad)], "
-            f"got {origin!r}"
+            f"got {short_repr(origin)}"
         )
     ox, oy, yaw = (float(v) for v in origin)
 
@@ -162,7 +181,7 @@ def load_metadata(path: str | os.PathLike[str]) -> RosMapInfo:
     elif isinstance(negate, int) and negate in (0, 1):
         neg = bool(negate)
     else:
-        raise MapError(f"{_where(p, 'negate')} must be 0 or 1, got {negate!r}")
+        raise MapError(f"{_where(p, 'negate')} must be 0 or 1, got {short_repr(negate)}")
 
     occ = _number(p, "occupied_thresh", doc["occupied_thresh"], "a number in [0, 1]")
     free = _number(p, "free_thresh", doc["free_thresh"], "a number in [0, 1]")
@@ -171,12 +190,14 @@ def load_metadata(path: str | os.PathLike[str]) -> RosMapInfo:
             raise MapError(f"{_where(p, key)} must be in [0, 1], got {v!r}")
     if free >= occ:
         raise MapError(
-            f"{p}: free_thresh ({free!r}) must be smaller than occupied_thresh ({occ!r})"
+            f"{shown(p)}: free_thresh ({free!r}) must be smaller than occupied_thresh ({occ!r})"
         )
 
     mode = doc.get("mode", "trinary")
-    if mode not in MODES:
-        raise MapError(f"{_where(p, 'mode')} must be one of {', '.join(MODES)}, got {mode!r}")
+    if not isinstance(mode, str) or mode not in MODES:
+        raise MapError(
+            f"{_where(p, 'mode')} must be one of {', '.join(MODES)}, got {short_repr(mode)}"
+        )
 
     return RosMapInfo(p, image_path, res, (ox, oy, yaw), neg, occ, free, mode)
 
@@ -204,16 +225,25 @@ def _classify(info: RosMapInfo, ch: _image.Channels) -> tuple[np.ndarray, np.nda
     return occupied, ~(occupied | free)
 
 
-def load(path: str | os.PathLike[str], unknown_free: bool = False) -> OccupancyGrid:
+def load(
+    path: str | os.PathLike[str], unknown_free: bool = False, *, ignore_yaw: bool = False
+) -> OccupancyGrid:
     """Grid from a map_server YAML file (and the image it names).
 
     The returned grid's ``unknown`` mask holds the unknown cells; ``occupied`` includes them
-    unless ``unknown_free`` is True. A nonzero origin yaw is ignored (see :func:`load_metadata`).
+    unless ``unknown_free`` is True. A nonzero origin yaw raises MapError, since the grid is
+    axis-aligned; ``ignore_yaw=True`` loads such a map as if the yaw were 0 (as parts of ROS do).
     """
     info = load_metadata(path)
-    if not info.image.is_file():
+    if info.origin_yaw != 0.0 and not ignore_yaw:
         raise MapError(
-            f"{info.yaml_path}: key 'image' names {str(info.image)!r}, which does not exist "
+            f"{_where(info.yaml_path, 'origin')}: yaw {info.origin_yaw!r} rad is not supported: "
+            "groundnav grids are axis-aligned, so every obstacle would be misplaced; rotate the "
+            "image and set yaw 0 (or load with ignore_yaw=True to drop the yaw knowingly)"
+        )
+    if not is_file(info.image, f"{_where(info.yaml_path, 'image')} names"):
+        raise MapError(
+            f"{_where(info.yaml_path, 'image')} names {shown(info.image)}, which does not exist "
             "(a relative image path is resolved against the YAML file's folder)"
         )
     ch = _image.read_channels(info.image)
