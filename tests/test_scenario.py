@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from groundnav.errors import ConfigError
+from groundnav.errors import ConfigError, MapError
+from groundnav.navigation.navigator import known_map
 from groundnav.scenarios import builtin_names, get_scenario, load_scenario, parse_assignment
 from groundnav.scenarios.scenario import segment_points
 
@@ -92,3 +93,160 @@ def test_yaml_errors_name_key_and_line(tmp_path: Path) -> None:
 def test_unknown_scenario_lists_builtins() -> None:
     with pytest.raises(ConfigError, match="dwa-field"):
         get_scenario("no-such-scenario")
+
+
+# ----------------------------------------------------------------- hostile values and files
+def one_line(info: pytest.ExceptionInfo[BaseException], limit: int = 300) -> str:
+    msg = str(info.value)
+    assert "\n" not in msg and len(msg) <= limit, msg
+    return msg
+
+
+@pytest.mark.parametrize(
+    ("text", "shown"),
+    [
+        ("local_planner.max_yaw_rate=abc", "got 'abc'"),
+        ("local_planner.max_yaw_rate=[1, 2]", r"got \[1, 2\]"),
+        ("robot.max_delta_yaw_rate={a: 1}", r"got \{'a': 1\}"),
+        ("local_planner.yaw_rate_resolution=true", "got True"),
+    ],
+)
+def test_radian_override_of_wrong_type_names_key_value_and_type(text: str, shown: str) -> None:
+    key = text.split("=")[0]
+    with pytest.raises(ConfigError, match=rf"^{key} must be a number in radian units .*{shown}"
+                       ) as info:
+        parse_assignment(text)
+    one_line(info)
+
+
+def test_radian_override_whose_degrees_overflow() -> None:
+    with pytest.raises(ConfigError, match=r"max_yaw_rate .*finite.*got 1e\+308") as info:
+        parse_assignment("local_planner.max_yaw_rate=1e308")
+    one_line(info)
+
+
+def test_numbers_without_a_dot_are_numbers() -> None:
+    # YAML 1.1 reads 1e308 and 5e-2 as strings; on the command line they are numbers
+    assert parse_assignment("robot.max_accel=5e-2") == ("robot.max_accel", 0.05)
+    assert parse_assignment("robot.max_accel=1e308") == ("robot.max_accel", 1e308)
+    assert parse_assignment("name=abc") == ("name", "abc")
+    assert parse_assignment("seed=7") == ("seed", 7)
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "bound"),
+    [
+        ("robot.max_accel", 1e308, "less than or equal to 1000"),
+        ("robot.max_speed", 1e300, "less than or equal to 100"),
+        ("robot.min_speed", -1e300, "greater than or equal to -100"),
+        ("robot.radius", 1e9, "radius must be <= 100 m"),
+        ("global_planner.weight", 1e300, "weight must be <= 100"),
+        ("local_planner.v_resolution", 1e-320, "v_resolution must be >= 1e-06 m/s"),
+        ("local_planner.dt", 1e-300, "greater than or equal to 0.0001"),
+        ("local_planner.predict_time", 1e9, "less than or equal to 60"),
+        ("map.resolution", 1e-320, "greater than or equal to 0.0001"),
+        ("navigation.max_time", 1e300, "less than or equal to 86400"),
+        ("sensor.range", 1e300, "less than or equal to 1000"),
+        ("goal", [1e300, 0.0], "less than or equal to 1000000"),
+        ("seed", -1, "greater than or equal to 0"),
+    ],
+)
+def test_absurd_magnitudes_are_refused_naming_field_value_and_bound(
+    key: str, value: object, bound: str
+) -> None:
+    s = get_scenario("subgoal-12x12")
+    with pytest.raises(ConfigError, match=rf"{key}.*{bound}") as info:
+        s.with_overrides({key: value})
+    one_line(info)
+
+
+def test_fine_resolution_is_refused_by_the_cell_budget_before_allocation() -> None:
+    s = get_scenario("subgoal-12x12")
+    with pytest.raises(ConfigError, match=r"1.44e\+08 cells; at most 67,108,864 \(grid.MAX_CELLS\)"
+                       ) as info:
+        s.with_overrides({"map.resolution": 0.001})
+    one_line(info)
+    assert s.with_overrides({"map.resolution": 0.01}).map.resolution == 0.01
+
+
+def test_obstacles_outside_the_bounds_are_named() -> None:
+    s = get_scenario("subgoal-12x12")
+    with pytest.raises(ConfigError, match=r"obstacles\[1\] \[20.0, 1.0\] lies outside bounds"):
+        s.with_overrides({"map.obstacles": [[5.0, 5.0], [20.0, 1.0]]})
+    with pytest.raises(ConfigError, match=r"segments\[0\] .* lies outside bounds"):
+        s.with_overrides({"map.segments": [[1.0, 1.0, 1.0, 13.0]]})
+
+
+def test_several_errors_are_one_line_with_a_count() -> None:
+    s = get_scenario("dwa-field")
+    with pytest.raises(ConfigError, match=r"\(and 2 more\)$") as info:
+        s.with_overrides({"robot.radius": -1.0, "robot.max_speed": -1.0, "sensor.range": 0.0})
+    assert "robot.radius" in one_line(info)
+
+
+def test_yaml_errors_with_many_problems_name_the_first_and_its_line(tmp_path: Path) -> None:
+    f = tmp_path / "bad.yaml"
+    f.write_text("start: [0, 0]\ngoal: [1, 1]\nrobot:\n  radius: -2\n  max_speed: -1\n")
+    with pytest.raises(ConfigError, match=r"robot.radius \(line 4\).*\(and 1 more\)") as info:
+        load_scenario(f)
+    one_line(info)
+
+
+def test_non_utf8_scenario_file(tmp_path: Path) -> None:
+    f = tmp_path / "latin1.yaml"
+    f.write_bytes("start: [0, 0]\ngoal: [1, 1]\nname: caf\u00e9\n".encode("latin-1"))
+    with pytest.raises(ConfigError, match=r"latin1.yaml.*byte 36 is not valid UTF-8") as info:
+        load_scenario(f)
+    one_line(info)
+
+
+def test_deeply_nested_scenario_is_refused(tmp_path: Path) -> None:
+    f = tmp_path / "deep.yaml"
+    f.write_text("start: [0, 0]\ngoal: [1, 1]\nname: " + "[" * 5000 + "]" * 5000 + "\n")
+    with pytest.raises(ConfigError, match="deep.yaml") as info:
+        load_scenario(f)
+    assert "nest" in one_line(info)
+    f.write_text("start: [0, 0]\ngoal: [1, 1]\nname: " + "[" * 70 + "]" * 70 + "\n")
+    with pytest.raises(ConfigError, match="nested deeper than 64 levels"):
+        load_scenario(f)
+
+
+def test_alias_bomb_is_refused_quickly_with_a_short_message(tmp_path: Path) -> None:
+    # 9 levels of 9 references: 9**9 ~ 387 million values once expanded; the old loader spent
+    # minutes and gigabytes printing them in the error message
+    lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x]"]
+    lines += [f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 9)}]" for i in range(1, 9)]
+    f = tmp_path / "bomb.yaml"
+    f.write_text("start: [0, 0]\ngoal: [1, 1]\nmap:\n  bomb: " + "\n".join(lines)
+                 .replace("a0: ", "{a0: ").replace("\n", ", ") + ", last: *a8}\n")
+    with pytest.raises(ConfigError, match="more than 500,000 values once aliases are expanded"
+                       ) as info:
+        load_scenario(f)
+    one_line(info)
+    f.write_text("start: [0, 0]\ngoal: [1, 1]\nrobot: &r {radius: 0.5, nested: *r}\n")
+    with pytest.raises(ConfigError, match=r"alias \*r refers to itself"):
+        load_scenario(f)
+
+
+def test_long_values_are_cut_in_messages() -> None:
+    s = get_scenario("dwa-field")
+    with pytest.raises(ConfigError, match=r"name.*\.\.\.") as info:
+        s.with_overrides({"name": "n" * 5000})
+    one_line(info)
+    with pytest.raises(ConfigError) as info:
+        s.with_overrides({"goal": [[1.0] * 10_000] * 10_000})
+    one_line(info)
+
+
+def test_path_component_over_255_bytes(tmp_path: Path) -> None:
+    long = "x" * 300
+    for name in (long, long + ".yaml"):
+        with pytest.raises(ConfigError, match="cannot read scenario file.*File name too long"
+                           ) as info:
+            get_scenario(str(tmp_path / name))
+        one_line(info)
+    s = get_scenario("subgoal-12x12").with_overrides({"map.file": long + ".yaml"})
+    with pytest.raises(MapError, match="map file '.*xxx.yaml' cannot be opened: File name too long"
+                       ) as info:
+        known_map(s)
+    one_line(info)

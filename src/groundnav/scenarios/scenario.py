@@ -3,24 +3,55 @@
 The schema is pydantic v2 with ``extra="forbid"`` and ``allow_inf_nan=False`` so a typo or a NaN
 fails at load time with the key (and, for files, the line) named. Angles in files are degrees
 where the key says ``_deg``; everything else is SI.
+
+Every number also has a physical range (stated in its field's description): values far outside
+what a ground robot can do (``max_speed: 1e300``) would otherwise be accepted and make a run time
+out or overflow deep inside, so they are refused at load time. Files are read by
+:func:`groundnav.yamlsafe.load` (size, depth and alias limits); every error is one line.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from importlib import resources
 from pathlib import Path as FsPath
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from groundnav.errors import ConfigError
+from groundnav import yamlsafe
+from groundnav.errors import ConfigError, short_repr
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
 
-XY = tuple[float, float]
+#: Largest |coordinate| (m) anywhere in a scenario: 1,000 km, far beyond any ground robot's map.
+MAX_COORD = 1e6
+#: Largest speed (m/s) and acceleration (m/s^2): 360 km/h and ~100 g.
+MAX_SPEED = 100.0
+MAX_ACCEL = 1000.0
+#: Largest robot dimension (m) and distance-like setting (tolerances, ranges, margins; m).
+MAX_SIZE = 100.0
+MAX_DISTANCE = 1000.0
+#: Longest simulated time (s) a run, a stuck check or a replan period may take: one day.
+MAX_TIME = 86400.0
+#: Largest cost gain and heuristic weight: beyond these a sum of critics overflows to inf.
+MAX_GAIN = 1e6
+MAX_WEIGHT = 100.0
+#: Most points sampled along map segments and border walls (one per ``map.resolution``).
+MAX_SEGMENT_POINTS = 10_000_000
+
+Coord = Annotated[float, Field(ge=-MAX_COORD, le=MAX_COORD)]
+XY = tuple[Coord, Coord]
+
+
+def _at_most(name: str, value: float, limit: float, unit: str) -> float:
+    """``value`` or ValueError (pydantic names the field) when it exceeds ``limit``."""
+    if value > limit:
+        raise ValueError(f"{name} must be <= {limit:g} {unit}, got {value!r}")
+    return value
 
 
 class MapSpec(BaseModel):
@@ -28,41 +59,82 @@ class MapSpec(BaseModel):
 
     model_config = _STRICT
 
-    file: str | None = None
-    bounds: tuple[float, float, float, float] | None = None
-    resolution: float = Field(1.0, gt=0)
+    file: str | None = Field(None, min_length=1, max_length=4096,
+                             description="map file (ROS YAML, MovingAI .map, image)")
+    bounds: tuple[Coord, Coord, Coord, Coord] | None = Field(
+        None, description="[xmin, xmax, ymin, ymax] in m, each within +-1e6 m")
+    resolution: float = Field(1.0, ge=1e-4, le=MAX_DISTANCE,
+                              description="m/cell, 1e-4 (0.1 mm) .. 1000")
     walls: bool = False
-    obstacles: list[XY] = Field(default_factory=list)
-    segments: list[tuple[float, float, float, float]] = Field(default_factory=list)
-    obstacle_radius: float = Field(0.0, ge=0)
+    obstacles: list[XY] = Field(default_factory=list, description="[x, y] points within +-1e6 m")
+    segments: list[tuple[Coord, Coord, Coord, Coord]] = Field(
+        default_factory=list, description="[x0, y0, x1, y1] walls within +-1e6 m")
+    obstacle_radius: float = Field(0.0, ge=0, le=MAX_DISTANCE, description="m, 0 .. 1000")
     unknown_free: bool = False
 
     @model_validator(mode="after")
     def _bounds_ok(self) -> MapSpec:
+        from groundnav.grid import MAX_CELLS
+
+        res = self.resolution
         if self.bounds is not None:
             xmin, xmax, ymin, ymax = self.bounds
             if xmax <= xmin or ymax <= ymin:
                 raise ValueError(f"bounds must be [xmin, xmax, ymin, ymax] with min < max, "
                                  f"got {list(self.bounds)}")
+            cells = ((xmax - xmin) / res + 1) * ((ymax - ymin) / res + 1)
+            if cells > MAX_CELLS:
+                raise ValueError(
+                    f"bounds {list(self.bounds)} at resolution {res:g} m give ~{cells:.3g} cells;"
+                    f" at most {MAX_CELLS:,} (grid.MAX_CELLS) are allowed: coarsen the resolution"
+                )
+            for name, pts in (("obstacles", self.obstacles), ("segments", self.segments)):
+                xy = np.asarray(pts, dtype=float).reshape(-1, 2)
+                out = ((xy[:, 0] < xmin) | (xy[:, 0] > xmax) | (xy[:, 1] < ymin)
+                       | (xy[:, 1] > ymax))
+                if out.any():
+                    i = int(np.argmax(out))
+                    k = i if name == "obstacles" else i // 2
+                    raise ValueError(
+                        f"{name}[{k}] {list(pts[k])} lies outside bounds {list(self.bounds)}"
+                    )
         if self.walls and self.bounds is None and self.file is None:
             raise ValueError("walls: true needs bounds")
+        if self.file is not None and "\0" in self.file:
+            raise ValueError(f"file must not contain a NUL byte, got {short_repr(self.file)}")
+        samples = sum(math.hypot(x1 - x0, y1 - y0) / res for x0, y0, x1, y1 in self.segments)
+        if samples > MAX_SEGMENT_POINTS:
+            raise ValueError(
+                f"segments sampled every resolution ({res:g} m) give ~{samples:.3g} points; at "
+                f"most {MAX_SEGMENT_POINTS:,} are allowed: coarsen the resolution"
+            )
         return self
 
 
 class RobotSpec(BaseModel):
-    """The physical robot: footprint and kinematic limits (DWA's window uses the same limits)."""
+    """The physical robot: footprint and kinematic limits (DWA's window uses the same limits).
+
+    Ranges: sizes (radius, length, width) up to 100 m; speeds within +-100 m/s; yaw rate up to
+    3600 deg/s; linear acceleration up to 1000 m/s^2; yaw acceleration up to 36000 deg/s^2.
+    """
 
     model_config = _STRICT
 
     shape: Literal["circle", "rectangle"] = "circle"
     radius: float = Field(0.5, gt=0)
-    length: float = Field(1.2, gt=0)
-    width: float = Field(0.5, gt=0)
-    max_speed: float = Field(1.0, gt=0)
-    min_speed: float = -0.5
-    max_yaw_rate_deg: float = Field(40.0, gt=0)
-    max_accel: float = Field(0.2, gt=0)
-    max_delta_yaw_rate_deg: float = Field(40.0, gt=0)
+    length: float = Field(1.2, gt=0, le=MAX_SIZE, description="m, up to 100")
+    width: float = Field(0.5, gt=0, le=MAX_SIZE, description="m, up to 100")
+    max_speed: float = Field(1.0, gt=0, le=MAX_SPEED, description="m/s, up to 100")
+    min_speed: float = Field(-0.5, ge=-MAX_SPEED, le=MAX_SPEED, description="m/s, +-100")
+    max_yaw_rate_deg: float = Field(40.0, gt=0, le=3600.0, description="deg/s, up to 3600")
+    max_accel: float = Field(0.2, gt=0, le=MAX_ACCEL, description="m/s^2, up to 1000")
+    max_delta_yaw_rate_deg: float = Field(40.0, gt=0, le=36000.0,
+                                          description="deg/s^2, up to 36000")
+
+    @field_validator("radius")
+    @classmethod
+    def _radius_range(cls, v: float) -> float:
+        return _at_most("radius", v, MAX_SIZE, "m")
 
     @model_validator(mode="after")
     def _speeds(self) -> RobotSpec:
@@ -93,7 +165,8 @@ class GlobalPlannerSpec(BaseModel):
 
     ``inflation_margin`` (m) is extra clearance the planner prefers beyond the footprint: paths
     are planned on the grid inflated by footprint + margin, falling back to the footprint alone
-    when that leaves no path (a gap narrower than the margin is still usable).
+    when that leaves no path (a gap narrower than the margin is still usable). ``weight`` is at
+    most 100, ``inflation_margin`` at most 100 m.
     """
 
     model_config = _STRICT
@@ -102,24 +175,41 @@ class GlobalPlannerSpec(BaseModel):
     weight: float = Field(1.0, ge=0)
     connectivity: Literal[4, 8] = 8
     corner_cutting: bool = False
-    inflation_margin: float = Field(0.0, ge=0)
+    inflation_margin: float = Field(0.0, ge=0, le=MAX_SIZE, description="m, up to 100")
+
+    @field_validator("weight")
+    @classmethod
+    def _weight_range(cls, v: float) -> float:
+        return _at_most("weight", v, MAX_WEIGHT, "(A* heuristic weight)")
 
 
 class LocalPlannerSpec(BaseModel):
-    """DWA settings. ``params`` passes further DWAConfig fields (validated by DWAConfig)."""
+    """DWA settings. ``params`` passes further DWAConfig fields (validated by DWAConfig).
+
+    Ranges: ``v_resolution`` 1e-6 .. 100 m/s; ``yaw_rate_resolution_deg`` 1e-6 .. 3600 deg/s;
+    ``dt`` 1e-4 .. 10 s; ``predict_time`` up to 60 s; gains 0 .. 1e6.
+    """
 
     model_config = _STRICT
 
     type: Literal["dwa"] = "dwa"
     objective: Literal["pythonrobotics", "fox1997", "ros"] = "pythonrobotics"
     v_resolution: float = Field(0.01, gt=0)
-    yaw_rate_resolution_deg: float = Field(0.1, gt=0)
-    dt: float = Field(0.1, gt=0)
-    predict_time: float = Field(3.0, gt=0)
-    to_goal_cost_gain: float = Field(0.15, ge=0)
-    speed_cost_gain: float = Field(1.0, ge=0)
-    obstacle_cost_gain: float = Field(1.0, ge=0)
+    yaw_rate_resolution_deg: float = Field(0.1, ge=1e-6, le=3600.0,
+                                           description="deg/s, 1e-6 .. 3600")
+    dt: float = Field(0.1, ge=1e-4, le=10.0, description="s, 1e-4 .. 10")
+    predict_time: float = Field(3.0, gt=0, le=60.0, description="s, up to 60")
+    to_goal_cost_gain: float = Field(0.15, ge=0, le=MAX_GAIN, description="0 .. 1e6")
+    speed_cost_gain: float = Field(1.0, ge=0, le=MAX_GAIN, description="0 .. 1e6")
+    obstacle_cost_gain: float = Field(1.0, ge=0, le=MAX_GAIN, description="0 .. 1e6")
     params: dict[str, float | int | str | bool] = Field(default_factory=dict)
+
+    @field_validator("v_resolution")
+    @classmethod
+    def _v_resolution_range(cls, v: float) -> float:
+        if v < 1e-6:
+            raise ValueError(f"v_resolution must be >= 1e-06 m/s, got {v!r}")
+        return _at_most("v_resolution", v, MAX_SPEED, "m/s")
 
     @model_validator(mode="after")
     def _horizon(self) -> LocalPlannerSpec:
@@ -129,22 +219,26 @@ class LocalPlannerSpec(BaseModel):
 
 
 class NavigationSpec(BaseModel):
-    """How the global path is followed, when the run ends and how getting stuck is handled."""
+    """How the global path is followed, when the run ends and how getting stuck is handled.
+
+    Ranges: distances (lookahead, tolerances, stuck_distance) up to 1000 m; times (max_time,
+    replan_period, stuck_time) up to one day, 86400 s; waypoint_stride up to 1,000,000.
+    """
 
     model_config = _STRICT
 
     follow_global: bool = True
     subgoal_mode: Literal["stride", "lookahead"] = "stride"
-    waypoint_stride: int = Field(1, ge=1)
-    lookahead: float = Field(1.5, gt=0)
-    subgoal_tolerance: float = Field(0.5, gt=0)
-    goal_tolerance: float = Field(0.5, gt=0)
-    max_time: float = Field(120.0, gt=0)
+    waypoint_stride: int = Field(1, ge=1, le=1_000_000, description="path points, 1 .. 1e6")
+    lookahead: float = Field(1.5, gt=0, le=MAX_DISTANCE, description="m, up to 1000")
+    subgoal_tolerance: float = Field(0.5, gt=0, le=MAX_DISTANCE, description="m, up to 1000")
+    goal_tolerance: float = Field(0.5, gt=0, le=MAX_DISTANCE, description="m, up to 1000")
+    max_time: float = Field(120.0, gt=0, le=MAX_TIME, description="s, up to 86400 (a day)")
     replan_on_block: bool = True
-    replan_period: float | None = Field(None, gt=0)
+    replan_period: float | None = Field(None, gt=0, le=MAX_TIME, description="s, up to 86400")
     replan_margin: float = Field(0.1, ge=0, lt=1)
-    stuck_distance: float = Field(0.5, gt=0)
-    stuck_time: float = Field(10.0, gt=0)
+    stuck_distance: float = Field(0.5, gt=0, le=MAX_DISTANCE, description="m, up to 1000")
+    stuck_time: float = Field(10.0, gt=0, le=MAX_TIME, description="s, up to 86400")
     recovery: bool = True
 
 
@@ -153,7 +247,7 @@ class SensorSpec(BaseModel):
 
     model_config = _STRICT
 
-    range: float = Field(3.0, gt=0)
+    range: float = Field(3.0, gt=0, le=MAX_DISTANCE, description="m, up to 1000")
 
 
 class Scenario(BaseModel):
@@ -161,18 +255,18 @@ class Scenario(BaseModel):
 
     model_config = _STRICT
 
-    name: str = "scenario"
-    description: str = ""
+    name: str = Field("scenario", max_length=200)
+    description: str = Field("", max_length=10_000)
     map: MapSpec = Field(default_factory=MapSpec)
     unknown_obstacles: list[XY] = Field(default_factory=list)
-    start: tuple[float, float, float] | tuple[float, float]
+    start: tuple[Coord, Coord, float] | tuple[Coord, Coord]
     goal: XY
     robot: RobotSpec = Field(default_factory=RobotSpec)
     global_planner: GlobalPlannerSpec = Field(default_factory=GlobalPlannerSpec)
     local_planner: LocalPlannerSpec = Field(default_factory=LocalPlannerSpec)
     navigation: NavigationSpec = Field(default_factory=NavigationSpec)
     sensor: SensorSpec = Field(default_factory=SensorSpec)
-    seed: int = 0
+    seed: int = Field(0, ge=0, le=2**63 - 1, description="0 .. 2**63 - 1")
     base_dir: str | None = Field(None, exclude=True)
 
     @field_validator("start")
@@ -191,7 +285,11 @@ class Scenario(BaseModel):
         """The map file resolved against the scenario file's folder."""
         if self.map.file is None:
             return None
-        p = FsPath(self.map.file).expanduser()
+        p = FsPath(self.map.file)
+        try:
+            p = p.expanduser()
+        except RuntimeError:  # "~someone" with no such user: leave it for the loader to refuse
+            pass
         if not p.is_absolute() and self.base_dir:
             p = FsPath(self.base_dir) / p
         return p
@@ -258,43 +356,69 @@ def resolve_alias(key: str) -> str:
 def normalise_override(key: str, value: Any) -> tuple[str, Any]:
     """Resolve aliases; radian-valued keys without ``_deg`` are converted to the ``_deg`` field."""
     if key in _RAD_ALIASES:
-        return _RAD_ALIASES[key], None if value is None else math.degrees(float(value))
+        target = _RAD_ALIASES[key]
+        if value is None:
+            return target, None
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(
+                f"{key} must be a number in radian units (it sets {target} in degrees), "
+                f"got {short_repr(value)}"
+            )
+        deg = math.degrees(value)
+        if not math.isfinite(deg):
+            raise ConfigError(
+                f"{key} must be a finite number in radian units whose value in degrees "
+                f"({target}) is finite too, got {short_repr(value)}"
+            )
+        return target, deg
     return resolve_alias(key), value
 
 
 def set_dotted(data: dict, key: str, value: Any) -> None:
     """Set ``data[a][b][c] = value`` for key ``a.b.c``, refusing keys that do not exist."""
+    if not isinstance(key, str) or not key:
+        raise ConfigError(f"an override key must be a dotted name like robot.max_speed, "
+                          f"got {short_repr(key)}")
     parts = key.split(".")
     node = data
     for i, part in enumerate(parts[:-1]):
         if not isinstance(node, dict) or part not in node or not isinstance(node[part], dict):
-            raise ConfigError(f"unknown key {'.'.join(parts[: i + 1])!r} in {key!r}")
+            raise ConfigError(
+                f"unknown key {short_repr('.'.join(parts[: i + 1]))} in {short_repr(key)}"
+            )
         node = node[part]
     last = parts[-1]
-    if not isinstance(node, dict):
-        raise ConfigError(f"cannot set {key!r}: {'.'.join(parts[:-1])} is not a section")
     if last not in node and not (parts[0] == "local_planner" and len(parts) == 3
                                  and parts[1] == "params"):
         section = ".".join(parts[:-1]) or "scenario"
         valid = ", ".join(sorted(node)) if node else "(none)"
-        raise ConfigError(f"unknown key {key!r}; valid keys in {section}: {valid}")
+        raise ConfigError(f"unknown key {short_repr(key)}; valid keys in {section}: {valid}")
     node[last] = value
 
 
+#: A decimal number as people type it; YAML 1.1 reads "1e308" or "5e-2" (no dot) as strings.
+_NUMBER = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?")
+
+
 def parse_value(text: str) -> Any:
-    """Parse a command-line value with YAML rules (numbers, true/false, lists)."""
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"cannot parse value {text!r}: {exc}") from None
+    """Parse a command-line value with YAML rules (numbers, true/false, lists), within the
+    limits of :func:`groundnav.yamlsafe.load`; ``1e-3`` is a number, as in YAML 1.2."""
+    value = yamlsafe.load(text, f"value {short_repr(text, 60)}", error=ConfigError).data
+    if isinstance(value, str) and len(value) <= 100 and _NUMBER.fullmatch(value.strip()):
+        return float(value)
+    return value
 
 
 def parse_assignment(text: str) -> tuple[str, Any]:
     """``key=value`` -> (schema key, parsed value)."""
     if "=" not in text:
-        raise ConfigError(f"--set expects KEY=VALUE, got {text!r}")
+        raise ConfigError(f"--set expects KEY=VALUE, got {short_repr(text)}")
     key, raw = text.split("=", 1)
-    return normalise_override(key.strip(), parse_value(raw))
+    key = key.strip()
+    if not key:
+        raise ConfigError(f"--set expects KEY=VALUE with a key like robot.max_speed, "
+                          f"got {short_repr(text)}")
+    return normalise_override(key, parse_value(raw))
 
 
 def validate_dict(
@@ -306,26 +430,36 @@ def validate_dict(
     try:
         sc = Scenario.model_validate({**data, "base_dir": base_dir})
     except ValidationError as exc:
-        msgs = []
-        for err in exc.errors():
-            loc = ".".join(str(p) for p in err["loc"]) or "scenario"
-            where = ""
-            if lines is not None:
-                line = _line_of(lines, err["loc"])
-                if line is not None:
-                    where = f" (line {line})"
-            value = err.get("input")
-            shown = "" if isinstance(value, dict) else f" (got {value!r})"
-            msgs.append(f"{loc}{where}: {err['msg']}{shown}")
-        raise ConfigError(f"{source}: invalid scenario:\n  " + "\n  ".join(msgs)) from None
+        errors = exc.errors(include_url=False)
+        err = errors[0]
+        loc = ".".join(_loc_part(p) for p in err["loc"]) or "scenario"
+        where = ""
+        if lines is not None:
+            line = _line_of(lines, err["loc"])
+            if line is not None:
+                where = f" (line {line})"
+        value = err.get("input")
+        shown = "" if isinstance(value, dict) else f" (got {short_repr(value)})"
+        more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+        msg = short_repr(err["msg"], 160)[1:-1]
+        raise ConfigError(f"{source}: invalid scenario: {loc}{where}: {msg}{shown}{more}"
+                          ) from None
     return sc
+
+
+def _loc_part(part: Any) -> str:
+    """One step of an error location: a plain key or index as is, anything odd quoted."""
+    text = str(part)
+    if isinstance(part, int) or (text.isidentifier() and len(text) <= 40):
+        return text
+    return short_repr(part, 40)
 
 
 def _line_of(node: Any, loc: tuple) -> int | None:
     """1-based line of the YAML node at ``loc`` (deepest existing node)."""
     line = node.start_mark.line + 1 if node is not None else None
     for part in loc:
-        if isinstance(node, yaml.MappingNode):
+        if isinstance(node, yaml.MappingNode) and isinstance(part, str):
             nxt = next((v for k, v in node.value if k.value == str(part)), None)
             if nxt is None:
                 key = next((k for k, _ in node.value if k.value == str(part)), None)
@@ -342,18 +476,17 @@ def _line_of(node: Any, loc: tuple) -> int | None:
 
 
 def load_scenario(path: str | FsPath) -> Scenario:
-    """Load and validate a scenario YAML file."""
+    """Load and validate a scenario YAML file (UTF-8, within the :mod:`groundnav.yamlsafe`
+    limits)."""
     p = FsPath(path)
+    where = short_repr(str(p), 100)
     try:
-        text = p.read_text()
+        raw = p.read_bytes()
     except OSError as exc:
-        raise ConfigError(f"cannot read scenario file {str(p)!r}: {exc.strerror}") from None
-    try:
-        data = yaml.safe_load(text)
-        root = yaml.compose(text)
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{p}: not valid YAML: {exc}") from None
-    return validate_dict(data, base_dir=str(p.parent), source=str(p), lines=root)
+        why = exc.strerror or type(exc).__name__
+        raise ConfigError(f"cannot read scenario file {where}: {why}") from None
+    doc = yamlsafe.load(raw, where, error=ConfigError)
+    return validate_dict(doc.data, base_dir=str(p.parent), source=where, lines=doc.node)
 
 
 def builtin_names() -> list[str]:
@@ -370,9 +503,13 @@ def get_scenario(name_or_path: str | FsPath) -> Scenario:
         with resources.as_file(res) as p:
             return load_scenario(p)
     p = FsPath(name)
-    if p.suffix in (".yaml", ".yml") or p.exists():
+    try:
+        exists = p.exists()
+    except OSError:  # e.g. a name over 255 bytes: load_scenario names the path and the reason
+        exists = True
+    if p.suffix in (".yaml", ".yml") or exists:
         return load_scenario(p)
     raise ConfigError(
-        f"unknown scenario {name!r}; built-in scenarios: {', '.join(builtin_names())}, "
-        "or give a path to a .yaml file"
+        f"unknown scenario {short_repr(name)}; built-in scenarios: "
+        f"{', '.join(builtin_names())}, or give a path to a .yaml file"
     )
