@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 import groundnav as gn
 from groundnav import grid as grid_module
-from groundnav.errors import ConfigError, MapError, OutOfBounds, PlanningError
+from groundnav.errors import ConfigError, MapError, OutOfBounds, PlanningError, short_repr
 from groundnav.grid import OccupancyGrid
 
 
@@ -242,9 +242,9 @@ def one_line(exc: pytest.ExceptionInfo[BaseException]) -> str:
 @pytest.mark.parametrize(
     ("bounds", "resolution"),
     [
-        ((0.0, 1.0, 0.0, 1.0), 1e-320),  # 1 / 1e-320 cells per axis is inf
         ((-1.7e308, 1.7e308, 0.0, 1.0), 1.0),  # xmax - xmin overflows to inf
-        ((0.0, 1.0, -1.7e308, 1.7e308), 1e300),
+        ((0.0, 1.0, -1.7e308, 1.7e308), 1e6),
+        ((0.0, 1.0, 0.0, 1.0), 1e-9),  # 1e9 cells per axis
         ((0.0, 12.0, 0.0, 12.0), 0.001),  # 12,001^2 = 144M cells, finite but above the budget
     ],
 )
@@ -277,13 +277,25 @@ def test_point_far_outside_given_bounds_is_named() -> None:
         OccupancyGrid.from_points([1e308], [0.0], 1.0, bounds=(0.0, 1.0, 0.0, 1.0))
 
 
-def test_infinite_extent_is_refused() -> None:
-    with pytest.raises(MapError, match=r"resolution 1e\+308 .*infinite map extent") as info:
-        OccupancyGrid(np.zeros((2, 2), dtype=bool), 1e308)
-    one_line(info)
-    with pytest.raises(MapError, match="infinite map extent"):
-        OccupancyGrid(np.zeros((1, 1), dtype=bool), 1e308, (1.7e308, 0.0))
-    assert OccupancyGrid(np.zeros((1, 1), dtype=bool), 1e308).extent[1] == 1e308
+@pytest.mark.parametrize("resolution", [1e308, 1.0000001e6, 1e-320, 9.9e-10])
+def test_resolution_range_keeps_extents_and_distances_finite(resolution: float) -> None:
+    # 1e308 gave an infinite extent, 1e154 overflowed the EDT's squares, 1e-320 cells per axis
+    with pytest.raises(ConfigError, match=r"resolution must be in \[1e-09, 1e\+06\] m/cell"
+                       ) as info:
+        OccupancyGrid(np.zeros((2, 2), dtype=bool), resolution)
+    assert short_repr(resolution) in one_line(info)
+    with pytest.raises(ConfigError, match="resolution must be in"):
+        OccupancyGrid.from_points([], [], resolution, bounds=(0.0, 1.0, 0.0, 1.0))
+
+
+@pytest.mark.parametrize("resolution", [1e6, 1e-9])
+def test_extreme_resolutions_still_give_exact_distances(resolution: float) -> None:
+    occ = np.zeros((3, 4), dtype=bool)
+    occ[0, 0] = True
+    grid = OccupancyGrid(occ, resolution, (1.7e308, -1.7e308))
+    assert all(math.isfinite(v) for v in grid.extent)
+    assert grid.distance_field()[2, 3] == pytest.approx(math.hypot(2, 3) * resolution)
+
 
 
 @pytest.mark.parametrize("x", [1e308, -1e308, float("inf"), -float("inf"), 1e19])

@@ -13,7 +13,7 @@ import yaml
 from PIL import Image
 
 from groundnav import maps
-from groundnav.errors import MapError
+from groundnav.errors import ConfigError, MapError
 from groundnav.grid import OccupancyGrid
 from groundnav.maps import image, movingai, ros
 
@@ -614,16 +614,16 @@ def test_ros_yaml_path_over_255_bytes(tmp_path: Path) -> None:
     one_line(info)
 
 
-def test_image_resolution_with_infinite_extent_is_refused(tmp_path: Path) -> None:
+def test_image_resolution_that_would_give_an_infinite_extent_is_refused(tmp_path: Path) -> None:
     path = write_pgm(tmp_path / "m.pgm", [[0, 254]])
-    with pytest.raises(MapError, match=r"resolution 1e\+308 .*infinite map extent") as info:
+    with pytest.raises(ConfigError, match=r"resolution must be in .* m/cell, got 1e\+308") as info:
         image.load(path, resolution=1e308)
     one_line(info)
-    with pytest.raises(MapError, match="infinite map extent"):
+    with pytest.raises(ConfigError, match="resolution must be in"):
         maps.load(path, resolution=1e308)
-    with pytest.raises(MapError, match="infinite map extent"):
+    with pytest.raises(ConfigError, match="resolution must be in"):
         ros.load(write_yaml(tmp_path, resolution=1e308))
-    assert image.load(path, resolution=1e300).extent[1] == 2e300  # large but finite is fine
+    assert image.load(path, resolution=1e6).extent[1] == 2e6
 
 
 def test_ros_yaml_depth_and_alias_limits(tmp_path: Path) -> None:

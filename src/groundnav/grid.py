@@ -44,7 +44,7 @@ class OccupancyGrid:
         _check_size(*occ.shape)
         occ.setflags(write=False)
         object.__setattr__(self, "occupied", occ)
-        res = require_positive("resolution", self.resolution)
+        res = _check_resolution(self.resolution)
         object.__setattr__(self, "resolution", res)
         try:
             ox, oy = self.origin
@@ -54,13 +54,6 @@ class OccupancyGrid:
             ) from None
         ox, oy = require_finite("origin.x", ox), require_finite("origin.y", oy)
         object.__setattr__(self, "origin", (ox, oy))
-        far = (ox + occ.shape[1] * res, oy + occ.shape[0] * res)
-        if not all(math.isfinite(v) for v in far):
-            raise MapError(
-                f"resolution {res!r} m with {occ.shape[0]} x {occ.shape[1]} cells from origin "
-                f"({ox:g}, {oy:g}) gives an infinite map extent; the far corner must be a "
-                "finite float (use a smaller resolution)"
-            )
         if self.unknown is not None:
             unk = np.array(self.unknown, dtype=bool, copy=True)
             if unk.shape != occ.shape:
@@ -144,7 +137,7 @@ class OccupancyGrid:
         against the true obstacles): the origin is (xmin - res/2, ymin - res/2) and there are
         ``round((max - min) / resolution) + 1`` cells per axis, the max bound included.
         """
-        res = require_positive("resolution", resolution)
+        res = _check_resolution(resolution)
         xs = np.asarray(list(ox), dtype=float).ravel()
         ys = np.asarray(list(oy), dtype=float).ravel()
         if xs.shape != ys.shape:
@@ -154,7 +147,7 @@ class OccupancyGrid:
         if bounds is None:
             if xs.size == 0:
                 raise MapError("from_points needs obstacle points or explicit bounds")
-            xmin, xmax, ymin, ymax = xs.min(), xs.max(), ys.min(), ys.max()
+            xmin, xmax, ymin, ymax = (float(v) for v in (xs.min(), xs.max(), ys.min(), ys.max()))
             what = "obstacle points spanning"
         else:
             what = "bounds"
@@ -183,6 +176,7 @@ class OccupancyGrid:
                 "(grid.MAX_CELLS) are allowed: use a coarser resolution or smaller bounds"
             )
         cols, rows = int(cols_f), int(rows_f)
+        origin = (xmin - 0.5 * res, ymin - 0.5 * res)
         occ = np.zeros((rows, cols), dtype=bool)
         if xs.size:
             with np.errstate(over="ignore"):
@@ -198,7 +192,7 @@ class OccupancyGrid:
                     f"x [{xmin:g}, {xmax:g}], y [{ymin:g}, {ymax:g}]"
                 )
             occ[r, c] = True
-        return cls(occ, res, (float(xmin - 0.5 * res), float(ymin - 0.5 * res)))
+        return cls(occ, res, origin)
 
     # ----------------------------------------------------------------- geometry
     @property
@@ -321,9 +315,26 @@ class OccupancyGrid:
 #: again for its feature transform, ~1 GiB at peak beside the 64 MiB boolean grid.
 MAX_CELLS: int = 8192 * 8192
 
+#: Resolutions (m/cell) a grid may have: 1 nm .. 1000 km. Within this range the extent (origin +
+#: at most 8192^2 cells times the resolution) is always finite, and every distance the exact EDT
+#: squares stays a normal float; beyond it the squares overflow to inf or vanish to 0.
+MIN_RESOLUTION: float = 1e-9
+MAX_RESOLUTION: float = 1e6
+
 #: world_to_cell clips indices to +-MAX_INDEX: every clipped index is outside any grid (sides are
 #: at most MAX_CELLS), and index arithmetic such as ``row * cols`` cannot overflow int64.
 MAX_INDEX: int = 2**31
+
+
+def _check_resolution(resolution: float) -> float:
+    """``resolution`` as a float in [MIN_RESOLUTION, MAX_RESOLUTION], else ConfigError."""
+    res = require_positive("resolution", resolution)
+    if not MIN_RESOLUTION <= res <= MAX_RESOLUTION:
+        raise ConfigError(
+            f"resolution must be in [{MIN_RESOLUTION:g}, {MAX_RESOLUTION:g}] m/cell, "
+            f"got {short_repr(resolution)}"
+        )
+    return res
 
 
 def _check_size(rows: int, cols: int) -> None:
