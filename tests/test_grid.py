@@ -334,3 +334,13 @@ def test_plan_with_huge_coordinates_is_out_of_bounds_naming_the_point(
         assert issubclass(kind, PlanningError)
     with pytest.raises(kind):
         gn.plan(grid, (0.5, 0.5), point)
+
+
+def test_integers_beyond_float_range_are_config_errors() -> None:
+    # float(10**400) raises OverflowError; the require_* helpers turn it into a ConfigError
+    with pytest.raises(ConfigError, match=r"resolution must be a finite number, got 1000"
+                       ) as info:
+        OccupancyGrid(np.zeros((2, 2), dtype=bool), 10**400)
+    assert len(one_line(info)) < 150
+    with pytest.raises(ConfigError, match=r"pose.x must be a finite number"):
+        gn.Pose(10**400, 0.0)

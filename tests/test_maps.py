@@ -684,3 +684,21 @@ def test_movingai_header_digits_are_bounded(tmp_path: Path) -> None:
     with pytest.raises(MapError, match="line 2 must be 'height <positive int>'") as info:
         movingai.load_map(path)
     one_line(info)
+
+
+def test_save_to_a_folder_name_over_255_bytes(tmp_path: Path) -> None:
+    target = tmp_path / LONG / "m.yaml"
+    with pytest.raises(MapError, match="folder '.*xxx' cannot be used: File name too long"
+                       ) as info:
+        ros.save(OccupancyGrid.from_ascii("#."), target)
+    one_line(info)
+    with pytest.raises(MapError, match="cannot write map .*File name too long") as info:
+        ros.save(OccupancyGrid.from_ascii("#."), tmp_path / (LONG + ".yaml"))
+    one_line(info)
+
+
+def test_movingai_origin_must_be_a_pair(tmp_path: Path) -> None:
+    path = tmp_path / "tiny.map"
+    path.write_text("type octile\nheight 1\nwidth 2\nmap\n@.\n")
+    with pytest.raises(MapError, match="origin must be two numbers"):
+        maps.load(path, origin=3.0)  # type: ignore[arg-type]

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from groundnav.errors import ConfigError
+from groundnav.errors import ConfigError, short_repr
 
 
 def wrap_angle(angle: float | np.ndarray) -> float | np.ndarray:
@@ -19,10 +19,10 @@ def require_finite(name: str, value: float) -> float:
     """Return ``value`` as float or raise ConfigError naming ``name`` when it is NaN/inf."""
     try:
         v = float(value)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{name} must be a number, got {value!r}") from None
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int beyond 1.8e308
+        raise ConfigError(f"{name} must be a finite number, got {short_repr(value)}") from None
     if not math.isfinite(v):
-        raise ConfigError(f"{name} must be finite, got {value!r}")
+        raise ConfigError(f"{name} must be finite, got {short_repr(value)}")
     return v
 
 
@@ -31,7 +31,7 @@ def require_positive(name: str, value: float, allow_zero: bool = False) -> float
     v = require_finite(name, value)
     if v < 0 or (v == 0 and not allow_zero):
         bound = ">= 0" if allow_zero else "> 0"
-        raise ConfigError(f"{name} must be {bound}, got {value!r}")
+        raise ConfigError(f"{name} must be {bound}, got {short_repr(value)}")
     return v
 
 

@@ -74,7 +74,13 @@ def load(
         from groundnav.maps import movingai
 
         grid = movingai.load_map(p)
-        if resolution is not None or tuple(origin) != (0.0, 0.0):
+        try:
+            custom_origin = tuple(origin) != (0.0, 0.0)
+        except TypeError:
+            raise MapError(
+                f"origin must be two numbers (x, y) in metres, got {short_repr(origin)}"
+            ) from None
+        if resolution is not None or custom_origin:
             res = grid.resolution if resolution is None else image.check_resolution(resolution)
             grid = OccupancyGrid(grid.occupied, res, origin, grid.unknown)
         return _apply_unknown(grid, unknown_free)

@@ -280,15 +280,21 @@ def save(
     """
     yp = Path(yaml_path)
     if yp.suffix.lower() not in (".yaml", ".yml"):
-        raise MapError(f"yaml_path must end in .yaml or .yml, got {str(yp)!r}")
+        raise MapError(f"yaml_path must end in .yaml or .yml, got {shown(yp)}")
     name = image_name if image_name is not None else yp.stem + ".pgm"
     if not isinstance(name, str) or not name or Path(name).name != name:
-        raise MapError(f"image_name must be a plain file name such as 'map.pgm', got {name!r}")
+        raise MapError(
+            f"image_name must be a plain file name such as 'map.pgm', got {short_repr(name)}"
+        )
     suffix = Path(name).suffix.lower()
     if suffix not in (".pgm", ".png"):
-        raise MapError(f"image_name must end in .pgm or .png, got {name!r}")
-    if not yp.parent.is_dir():
-        raise MapError(f"folder {str(yp.parent)!r} for the map YAML does not exist")
+        raise MapError(f"image_name must end in .pgm or .png, got {short_repr(name)}")
+    try:
+        folder_ok = yp.parent.is_dir()
+    except OSError as exc:
+        raise MapError(f"folder {shown(yp.parent)} cannot be used: {exc.strerror}") from None
+    if not folder_ok:
+        raise MapError(f"folder {shown(yp.parent)} for the map YAML does not exist")
     image_path = yp.parent / name
     px = _pixels(grid)
     meta = {
@@ -310,5 +316,5 @@ def save(
         with yp.open("w", encoding="utf-8") as fh:
             yaml.safe_dump(meta, fh, sort_keys=False, default_flow_style=None)
     except OSError as exc:
-        raise MapError(f"cannot write map {str(yp)!r}: {exc}") from None
+        raise MapError(f"cannot write map {shown(yp)}: {exc.strerror or exc}") from None
     return image_path
