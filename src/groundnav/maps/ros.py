@@ -239,7 +239,7 @@ def load(
         raise MapError(
             f"{_where(info.yaml_path, 'origin')}: yaw {info.origin_yaw!r} rad is not supported: "
             "groundnav grids are axis-aligned, so every obstacle would be misplaced; rotate the "
-            "image and set yaw 0 (or load with ignore_yaw=True to drop the yaw knowingly)"
+            "image and set yaw 0 (groundnav.maps.ros.load(path, ignore_yaw=True) drops it)"
         )
     if not is_file(info.image, f"{_where(info.yaml_path, 'image')} names"):
         raise MapError(

@@ -441,7 +441,7 @@ def validate_dict(
         value = err.get("input")
         shown = "" if isinstance(value, dict) else f" (got {short_repr(value)})"
         more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
-        msg = short_repr(err["msg"], 160)[1:-1]
+        msg = short_repr(err["msg"].removeprefix("Value error, "), 160)[1:-1]
         raise ConfigError(f"{source}: invalid scenario: {loc}{where}: {msg}{shown}{more}"
                           ) from None
     return sc
