@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from groundnav import yamlsafe
 from groundnav.errors import ConfigError, MapError
 from groundnav.navigation.navigator import known_map
 from groundnav.scenarios import builtin_names, get_scenario, load_scenario, parse_assignment
@@ -250,3 +251,47 @@ def test_path_component_over_255_bytes(tmp_path: Path) -> None:
                        ) as info:
         known_map(s)
     one_line(info)
+
+
+# ----------------------------------------------------------------- the bounded YAML loader
+def test_yamlsafe_counts_nodes_with_aliases_expanded() -> None:
+    # by hand: mapping 1 + key a 1 + sequence 3 (itself and 1, 2) + key b 1 + *x 3 = 9
+    text = "a: &x [1, 2]\nb: *x\n"
+    assert yamlsafe.load(text, "t", max_nodes=9).data == {"a": [1, 2], "b": [1, 2]}
+    with pytest.raises(ConfigError, match="more than 8 values once aliases are expanded"):
+        yamlsafe.load(text, "t", max_nodes=8)
+
+
+def test_yamlsafe_depth_counts_through_aliases() -> None:
+    assert yamlsafe.load("a: [[1]]", "t", max_depth=3).data == {"a": [[1]]}
+    with pytest.raises(ConfigError, match="nested deeper than 2 levels"):
+        yamlsafe.load("a: [[1]]", "t", max_depth=2)
+    # the alias brings its own two levels under the mapping's one
+    with pytest.raises(ConfigError, match="nested deeper than 2 levels"):
+        yamlsafe.load("- &x [[1]]\n", "t", max_depth=2)
+    with pytest.raises(ConfigError, match="nested deeper than 3 levels"):
+        yamlsafe.load("a: &x [[1]]\nb: {c: *x}\n", "t", max_depth=3)
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("a\n---\nb\n", "several YAML documents"),
+        ("a: *nope\n", r"alias \*nope is undefined"),
+        ("when: 2001-02-30\n", "day is out of range for month"),
+        ("n: " + "9" * 5000 + "\n", "cannot be read: Exceeds the limit"),
+        ("a: [1\n", "not valid YAML at line 2"),
+        ("a: 1\x00\n", "not valid YAML"),
+    ],
+)
+def test_yamlsafe_errors_are_one_line(text: str, match: str) -> None:
+    with pytest.raises(ConfigError, match=match) as info:
+        yamlsafe.load(text, "t.yaml")
+    assert one_line(info).startswith("t.yaml: ")
+
+
+def test_yamlsafe_size_limit_and_error_class() -> None:
+    with pytest.raises(MapError, match="YAML file is 11 bytes; at most 10 are read"):
+        yamlsafe.load(b"a: 12345678", "t", error=MapError, max_bytes=10)
+    assert yamlsafe.load(b"a: 1234567", "t", max_bytes=10).data == {"a": 1234567}
+    assert yamlsafe.load("", "t").data is None
