@@ -29,7 +29,7 @@ from PIL import Image
 
 import groundnav as gn
 from groundnav import grid as grid_module
-from groundnav import maps
+from groundnav import maps, yamlsafe
 from groundnav.errors import GroundnavError
 from groundnav.grid import OccupancyGrid
 from groundnav.maps import image, movingai, ros
@@ -328,6 +328,28 @@ def test_fuzz_scenario_files(raw: bytes) -> None:
     with folder() as d:
         (d / "s.yaml").write_bytes(raw)
         check_scenario(outcome(lambda: load_scenario(d / "s.yaml")))
+
+
+YAML_TOKENS = ["&a", "&b", "*a", "*b", "!!str", "!!int", "!!float", "!!binary", "!!timestamp",
+               "!!set", "!!omap", "!!python/object", "!custom", "<<: *a", "[", "]", "{", "}",
+               ": ", ":", "- ", "? ", "|", ">", "\n", "  ", "'", '"', "%YAML 1.1\n", "%TAG ! x\n",
+               "---\n", "...\n", "#", ",", "1", "-1", "1e308", ".5", "0x1F", "0o7", "2001-02-30",
+               "1:20:30", "~", "null", "yes", "start", "goal", "map", "\t", "\\", "\ufeff", "\x85"]
+
+
+@fuzz(per_second=150)
+@given(tokens=st.lists(st.one_of(st.sampled_from(YAML_TOKENS), st.text(max_size=3)),
+                       max_size=40))
+def test_fuzz_yaml_syntax(tokens: list[str]) -> None:
+    text = "".join(tokens)
+    doc = outcome(lambda: yamlsafe.load(text, "fuzz.yaml"))
+    if doc is not None:
+        assert doc.node is None or isinstance(doc.node, yaml.Node)
+    with folder() as d:
+        (d / "s.yaml").write_text(text, encoding="utf-8", errors="surrogatepass")
+        check_scenario(outcome(lambda: load_scenario(d / "s.yaml")))
+        (d / "m.yaml").write_text(text, encoding="utf-8", errors="surrogatepass")
+        check_grid(outcome(lambda: ros.load(d / "m.yaml")))
 
 
 # ----------------------------------------------------------------- overrides

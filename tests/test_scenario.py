@@ -280,6 +280,7 @@ def test_yamlsafe_depth_counts_through_aliases() -> None:
         ("a: *nope\n", r"alias \*nope is undefined"),
         ("when: 2001-02-30\n", "day is out of range for month"),
         ("n: " + "9" * 5000 + "\n", "cannot be read: Exceeds the limit"),
+        ("!!int", "cannot be read: string index out of range"),  # PyYAML indexes ""
         ("a: [1\n", "not valid YAML at line 2"),
         ("a: 1\x00\n", "not valid YAML"),
     ],

@@ -102,7 +102,7 @@ def load(
     ``where`` names the source in messages (a file name); ``error`` is the exception raised for
     anything wrong: too large, not UTF-8, not YAML, too deep, too many nodes, several documents,
     or a scalar PyYAML cannot construct (a timestamp like ``2001-02-30``, an integer of more than
-    4,300 digits).
+    4,300 digits, an empty ``!!int``).
     """
     size = len(raw) if isinstance(raw, bytes) else len(raw.encode("utf-8", "replace"))
     if size > max_bytes:
@@ -130,7 +130,7 @@ def load(
         at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
         what = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise error(f"{where}: not valid YAML{at}: {short_repr(what, 120)[1:-1]}") from None
-    except (ValueError, OverflowError, TypeError, RecursionError) as exc:
-        raise error(f"{where}: YAML value cannot be read: {short_repr(str(exc), 120)[1:-1]}"
-                    ) from None
+    except Exception as exc:  # PyYAML's constructors fail in many ways, e.g. IndexError on "!!int"
+        why = short_repr(str(exc) or type(exc).__name__, 120)[1:-1]
+        raise error(f"{where}: YAML value cannot be read: {why}") from None
     return YamlDocument(data, node)
