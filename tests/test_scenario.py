@@ -137,8 +137,8 @@ def test_numbers_without_a_dot_are_numbers() -> None:
 @pytest.mark.parametrize(
     ("key", "value", "bound"),
     [
-        ("robot.max_accel", 1e308, "less than or equal to 1000"),
-        ("robot.max_speed", 1e300, "less than or equal to 100"),
+        ("robot.max_accel", 1e308, r"less than or equal to 1000 \[m/s\^2, up to 1000\]"),
+        ("robot.max_speed", 1e300, r"less than or equal to 100 \[m/s, up to 100\]"),
         ("robot.min_speed", -1e300, "greater than or equal to -100"),
         ("robot.radius", 1e9, "radius must be <= 100 m"),
         ("global_planner.weight", 1e300, "weight must be <= 100"),

@@ -442,9 +442,30 @@ def validate_dict(
         shown = "" if isinstance(value, dict) else f" (got {short_repr(value)})"
         more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
         msg = short_repr(err["msg"].removeprefix("Value error, "), 160)[1:-1]
-        raise ConfigError(f"{source}: invalid scenario: {loc}{where}: {msg}{shown}{more}"
-                          ) from None
+        unit = _description(err["loc"])
+        valid = f" [{unit}]" if unit and err["type"] in _RANGE_ERRORS else ""
+        raise ConfigError(
+            f"{source}: invalid scenario: {loc}{where}: {msg}{valid}{shown}{more}"
+        ) from None
     return sc
+
+
+#: pydantic error types whose message gives a bound without its unit.
+_RANGE_ERRORS = frozenset({"greater_than", "greater_than_equal", "less_than", "less_than_equal"})
+
+
+def _description(loc: tuple) -> str | None:
+    """The description (unit and range) of the schema field at ``loc``, if it has one."""
+    model: Any = Scenario
+    for part in loc:
+        fields = getattr(model, "model_fields", None)
+        if not isinstance(part, str) or fields is None or part not in fields:
+            return None
+        info = fields[part]
+        model = info.annotation
+        if not (isinstance(model, type) and issubclass(model, BaseModel)):
+            return info.description
+    return None
 
 
 def _loc_part(part: Any) -> str:
