@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -296,3 +297,16 @@ def test_yamlsafe_size_limit_and_error_class() -> None:
         yamlsafe.load(b"a: 12345678", "t", error=MapError, max_bytes=10)
     assert yamlsafe.load(b"a: 1234567", "t", max_bytes=10).data == {"a": 1234567}
     assert yamlsafe.load("", "t").data is None
+
+
+def test_dwa_params_are_bounded_before_dwaconfig_sees_them() -> None:
+    # found by the override fuzzer: params.max_accel=1e305 reached DWAConfig, whose sample count
+    # overflowed in int() (control/dwa.py); the schema now keeps params numbers within +-1e6
+    s = get_scenario("dwa-field")
+    for value in ("1e305", "-1e305", "1e-320"):
+        expected = f"params.max_accel must be 0 or of magnitude 1e-09 .. 1e+06, got {float(value)}"
+        with pytest.raises(ConfigError, match=re.escape(expected)) as info:
+            s.with_overrides(dict([parse_assignment(f"local_planner.params.max_accel={value}")]))
+        one_line(info)
+    ok = s.with_overrides({"local_planner.params.max_accel": 0.5})
+    assert ok.local_planner.params == {"max_accel": 0.5}

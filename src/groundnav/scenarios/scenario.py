@@ -187,7 +187,9 @@ class LocalPlannerSpec(BaseModel):
     """DWA settings. ``params`` passes further DWAConfig fields (validated by DWAConfig).
 
     Ranges: ``v_resolution`` 1e-6 .. 100 m/s; ``yaw_rate_resolution_deg`` 1e-6 .. 3600 deg/s;
-    ``dt`` 1e-4 .. 10 s; ``predict_time`` up to 60 s; gains 0 .. 1e6.
+    ``dt`` 1e-4 .. 10 s; ``predict_time`` up to 60 s; gains 0 .. 1e6; numbers in ``params``
+    0 or of magnitude 1e-9 .. 1e6, so that DWAConfig's own checks (each field's range, the
+    sample budget) never see an overflowing value.
     """
 
     model_config = _STRICT
@@ -210,6 +212,19 @@ class LocalPlannerSpec(BaseModel):
         if v < 1e-6:
             raise ValueError(f"v_resolution must be >= 1e-06 m/s, got {v!r}")
         return _at_most("v_resolution", v, MAX_SPEED, "m/s")
+
+    @field_validator("params")
+    @classmethod
+    def _params_range(cls, params: dict[str, Any]) -> dict[str, Any]:
+        for key, v in params.items():
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or v == 0:
+                continue
+            if not 1e-9 <= abs(v) <= MAX_GAIN:
+                raise ValueError(
+                    f"params.{short_repr(key, 40)[1:-1]} must be 0 or of magnitude "
+                    f"1e-09 .. {MAX_GAIN:g}, got {v!r}"
+                )
+        return params
 
     @model_validator(mode="after")
     def _horizon(self) -> LocalPlannerSpec:
