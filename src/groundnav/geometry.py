@@ -36,17 +36,6 @@ def require_positive(name: str, value: float, allow_zero: bool = False) -> float
 
 
 @dataclass(frozen=True)
-class Point:
-    """A 2D point in metres."""
-
-    x: float
-    y: float
-
-    def distance_to(self, other: Point) -> float:
-        return math.hypot(other.x - self.x, other.y - self.y)
-
-
-@dataclass(frozen=True)
 class Pose:
     """Planar pose: position in metres, yaw in radians counter-clockwise from +x."""
 

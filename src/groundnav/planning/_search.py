@@ -400,18 +400,6 @@ class Workspace:
         self.ints[1] = -2
         self.floats = np.empty((2, n), dtype=np.float64)
 
-    @property
-    def parent(self) -> np.ndarray:
-        return self.ints[0]
-
-    @property
-    def pos(self) -> np.ndarray:
-        return self.ints[1]
-
-    @property
-    def g(self) -> np.ndarray:
-        return self.floats[0]
-
 
 _local = threading.local()
 
