@@ -1,0 +1,86 @@
+"""What controllers know of obstacles: exact clearance for points, conservative for grids."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from groundnav.control.obstacles import (
+    GridObstacles,
+    PointObstacles,
+    as_obstacles,
+    trajectory_clearance,
+)
+from groundnav.errors import ConfigError
+from groundnav.grid import OccupancyGrid
+from groundnav.robot import RobotModel
+
+DISC = RobotModel(radius=0.5)
+BOX = RobotModel(shape="rectangle", length=1.0, width=0.4)
+
+
+def test_circle_clearance_by_hand() -> None:
+    obs = PointObstacles([[3.0, 4.0], [10.0, 0.0]], radius=0.25)
+    # nearest centre 5 m away, minus the robot's 0.5 m and the obstacle's 0.25 m
+    assert obs.clearance(np.array([[0.0, 0.0, 1.0]]), DISC)[0] == pytest.approx(4.25)
+
+
+def test_rectangle_clearance_by_hand() -> None:
+    obs = PointObstacles([[2.0, 0.0], [0.0, 1.2]])
+    pose = np.array([[0.0, 0.0, 0.0]])  # length 1 along x: the front face is at x = 0.5
+    assert obs.clearance(pose, BOX)[0] == pytest.approx(1.0)  # the side face is at y = 0.2
+    turned = np.array([[0.0, 0.0, math.pi / 2]])  # now the front faces +y, at y = 0.5
+    assert obs.clearance(turned, BOX)[0] == pytest.approx(0.7)
+
+
+def test_empty_obstacles_are_infinitely_far() -> None:
+    assert np.isinf(PointObstacles(np.zeros((0, 2))).clearance(np.zeros((2, 3)), DISC)).all()
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10_000), rect=st.booleans())
+def test_trajectory_clearance_is_the_minimum_over_poses(seed: int, rect: bool) -> None:
+    rng = np.random.default_rng(seed)
+    robot = BOX if rect else DISC
+    obs = PointObstacles(rng.uniform(-5, 5, (30, 2)), radius=0.1)
+    traj = np.concatenate([rng.uniform(-5, 5, (6, 8, 2)), rng.uniform(-3, 3, (6, 8, 1))], -1)
+    steps = rng.integers(1, 9, 6)
+    got = trajectory_clearance(obs, traj, robot, steps=steps)
+    per_pose = obs.clearance(traj.reshape(-1, 3), robot).reshape(6, 8)
+    want = [per_pose[i, : steps[i]].min() for i in range(6)]
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10_000))
+def test_grid_clearance_never_exceeds_the_true_clearance(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    grid = OccupancyGrid(rng.random((20, 20)) < 0.05, resolution=0.25, origin=(-2.5, -2.5))
+    poses = np.column_stack([rng.uniform(-2.4, 2.4, 50), rng.uniform(-2.4, 2.4, 50),
+                             rng.uniform(-3, 3, 50)])
+    got = GridObstacles(grid).clearance(poses, DISC)
+    if not grid.occupied.any():
+        assert np.isinf(got).all()
+        return
+    # true clearance of the disc to the occupied squares (exact point-square distance)
+    centres = grid.occupied_points()
+    h = 0.5 * grid.resolution
+    dx = np.maximum(np.abs(poses[:, None, 0] - centres[None, :, 0]) - h, 0.0)
+    dy = np.maximum(np.abs(poses[:, None, 1] - centres[None, :, 1]) - h, 0.0)
+    true = np.hypot(dx, dy).min(axis=1) - DISC.radius
+    assert np.all(got <= true + 1e-9)
+
+
+def test_grid_outside_the_map_is_blocked_and_as_obstacles_dispatches() -> None:
+    grid = OccupancyGrid(np.zeros((4, 4), dtype=bool))
+    grid = grid.with_occupied(np.array([0.5]), np.array([0.5]))
+    obs = as_obstacles(grid)
+    assert isinstance(obs, GridObstacles)
+    assert obs.clearance(np.array([[10.0, 10.0, 0.0]]), DISC)[0] == -math.inf
+    assert isinstance(as_obstacles([[1.0, 2.0]]), PointObstacles)
+    with pytest.raises(ConfigError):
+        GridObstacles("not a grid")  # type: ignore[arg-type]
