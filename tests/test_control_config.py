@@ -129,3 +129,37 @@ def test_the_planner_never_reads_the_objective_name():
             node.body = body[1:] or [ast.Pass()]
     code = ast.unparse(tree)
     assert "make_preset(self.config)" in code and "objective" not in code
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [({"max_accel": 1e308}, r"max_accel must be <= 1000 m/s\^2, got 1e\+308"),
+     ({"max_delta_yaw_rate": 1e308}, r"max_delta_yaw_rate must be <= 628.319 rad/s\^2"),
+     ({"max_speed": 1e300}, "max_speed must be <= 100 m/s"),
+     ({"min_speed": -1e300}, "min_speed must be >= -100 m/s"),
+     ({"predict_time": 1e308}, "predict_time must be <= 60 s"),
+     ({"distance_cap": 1e308}, "distance_cap must be <= 1000 m"),
+     ({"heading_gain": 1e308}, r"heading_gain must be <= 1e\+06"),
+     ({"v_resolution": 1e-300}, r"give ~3.28e\+300 samples; at most 1,000,000"),
+     ({"v_resolution": 5e-324}, "give ~inf samples"),
+     ({"predict_time": 60.0, "dt": 0.05, "yaw_rate_resolution": 1e-5}, "poses per control step")],
+)
+def test_huge_values_are_one_line_errors_not_overflow(kwargs, message):
+    # DWAConfig(max_accel=1e308) used to raise OverflowError from int(k) inside the message
+    with pytest.raises(ConfigError, match=message) as err:
+        DWAConfig(**kwargs)
+    assert "\n" not in str(err.value)
+
+
+def test_the_sample_guard_counts_the_window_the_limits_allow():
+    # a fast-accelerating robot's window is clipped by its speed limits: 1.5 m/s / 0.01 + 2
+    # speeds and 2*40 deg/s / 0.1 deg/s + 2 yaw rates, ~121k samples, not 2*1000*0.1/0.01
+    cfg = DWAConfig(max_accel=1000.0, max_delta_yaw_rate=10.0, predict_time=0.5)
+    assert cfg.max_accel == 1000.0
+
+
+def test_scenario_override_of_a_huge_acceleration_is_one_line(tmp_path):
+    data = {"start": [0, 0, 0], "goal": [5, 0], "local_planner": {"params": {"max_accel": 1e308}}}
+    with pytest.raises(ConfigError, match="max_accel must be <= 1000") as err:
+        dwa_config(validate_dict(data, source="test"))
+    assert "\n" not in str(err.value)

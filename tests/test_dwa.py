@@ -229,3 +229,61 @@ def test_fox_admissibility_uses_braking_distance_along_the_arc():
     # ...but the free distance along that line is about 1.5 m, and the robot can only brake
     # to a stop within it from v <= sqrt(2 * 1.5 * 0.2) = 0.77 m/s: not admissible
     assert not ev.admissible[fast].any()
+
+
+NAN, INF = float("nan"), float("inf")
+
+
+@pytest.mark.parametrize("objective", ["pythonrobotics", "fox1997", "ros"])
+@pytest.mark.parametrize(
+    "twist, field",
+    [(Twist(NAN, 0.0), "twist.v"), (Twist(0.0, INF), "twist.omega"),
+     (Twist(1e308, 0.0), "twist.v"), (Twist(0.0, -NAN), "twist.omega")],
+)
+def test_command_refuses_a_non_finite_twist_in_one_line(objective, twist, field):
+    # Twist(nan, 0) used to command v = 1.0; Twist(0, inf) with ros: "negative dimensions"
+    planner = DWAPlanner(DWAConfig(objective=objective, **FAST))
+    with pytest.raises(ConfigError, match=rf"^{field} must be a finite number within") as err:
+        planner.command(START, twist, GOAL, OBS)
+    assert "\n" not in str(err.value) and repr(getattr(twist, field[6:])) in str(err.value)
+
+
+def _raw_pose(x, y, yaw):
+    """A Pose that skipped its own validation (as a duck-typed or unpickled one may)."""
+    pose = object.__new__(Pose)
+    for name, value in zip(("x", "y", "yaw"), (x, y, yaw), strict=True):
+        object.__setattr__(pose, name, value)
+    return pose
+
+
+@pytest.mark.parametrize(
+    "pose, field",
+    [(_raw_pose(NAN, 0.0, 0.0), "pose.x"), (_raw_pose(0.0, INF, 0.0), "pose.y"),
+     (_raw_pose(0.0, 0.0, NAN), "pose.yaw"), (Pose(1e308, 0.0, 0.0), "pose.x"),
+     ((0.0, 0.0, 0.0), "pose must be a Pose")],
+)
+def test_command_refuses_a_bad_pose_in_one_line(pose, field):
+    with pytest.raises(ConfigError, match=rf"^{field}") as err:
+        DWAPlanner(DWAConfig(**FAST)).command(pose, Twist(), GOAL, OBS)
+    assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize(
+    "goal, path, field",
+    [((NAN, 1.0), None, "goal"), ((1e7, 0.0), None, "goal"), ("ab", None, "goal"),
+     ((1.0,), None, "goal"), ((1.0, 2.0), [[0.0, 0.0], [INF, 1.0]], "path"),
+     ((1.0, 2.0), [[0.0, 0.0], [0.0, NAN]], "path"), ((1.0, 2.0), [[1.0, 2.0, 3.0]], "path")],
+)
+def test_command_refuses_a_bad_goal_or_path_in_one_line(goal, path, field):
+    with pytest.raises(ConfigError, match=rf"^{field} must") as err:
+        DWAPlanner(DWAConfig(objective="ros", **FAST)).command(START, Twist(), goal, OBS, path)
+    assert "\n" not in str(err.value)
+
+
+def test_command_accepts_an_empty_path_and_a_current_speed_beyond_the_limits():
+    planner = DWAPlanner(DWAConfig(objective="ros", **FAST))
+    cmd, ev = planner.command(START, Twist(), GOAL, OBS, np.zeros((0, 2)))
+    assert ev.admissible.any()
+    # faster than max_speed (1 m/s) is physical: the window collapses to the nearest reachable
+    cmd, ev = planner.command(START, Twist(3.0, 0.0), GOAL, OBS)
+    assert ev.window[:2] == pytest.approx((2.98, 2.98)) and cmd.v == pytest.approx(2.98)

@@ -28,17 +28,60 @@ MAX_SAMPLES = 1_000_000
 #: Largest (samples x steps) rollout per control step: beyond it one step takes seconds.
 MAX_ROLLOUT_POSES = 5_000_000
 
+#: Physical ranges (the scenario schema documents the same): speeds within +-100 m/s, yaw
+#: rates up to 3600 deg/s, accelerations up to 1000 m/s^2 and 36000 deg/s^2, distances up to
+#: 1000 m, gains up to 1e6, coordinates within +-1e6 m. Checked before any arithmetic, so
+#: nothing overflows.
+MAX_SPEED = 100.0
+MAX_YAW_RATE = math.radians(3600.0)
+MAX_ACCEL = 1000.0
+MAX_YAW_ACCEL = math.radians(36000.0)
+MAX_DISTANCE = 1000.0
+MAX_GAIN = 1e6
+#: Largest world coordinate (m) a pose, goal or path point may have.
+MAX_COORD = 1e6
+_M, _RAD = (MAX_DISTANCE, " m"), (MAX_YAW_RATE, " rad/s")
+#: Upper bound (of the magnitude) and unit of the numeric fields of the parts below and of the
+#: kinematic limits; a name not listed is a gain, bounded by :data:`MAX_GAIN`.
+UPPER: dict[str, tuple[float, str]] = {
+    "max_speed": (MAX_SPEED, " m/s"), "min_speed": (MAX_SPEED, " m/s"),
+    "max_yaw_rate": _RAD, "max_accel": (MAX_ACCEL, " m/s^2"),
+    "max_delta_yaw_rate": (MAX_YAW_ACCEL, " rad/s^2"),
+    "v_resolution": (MAX_SPEED, " m/s"), "yaw_rate_resolution": _RAD, "dt": (10.0, " s"),
+    "predict_time": (60.0, " s"), "obstacle_range": _M, "safety_margin": _M, "goal_radius": _M,
+    "stuck_speed": (MAX_SPEED, " m/s"), "distance_cap": _M,
+    "brake_decel": (MAX_ACCEL, " m/s^2"), "brake_yaw_decel": (MAX_YAW_ACCEL, " rad/s^2"),
+    "forward_point_distance": _M, "oscillation_reset_dist": _M,
+    "oscillation_reset_angle": (2.0 * math.pi, " rad"),
+    "cost_scaling_factor": (MAX_GAIN, " 1/m"), "inflation_clearance": _M,
+}
+
+
+def _at_most(name: str, value: float) -> float:
+    """``value`` unless its magnitude exceeds ``UPPER[name]`` (ConfigError naming the range)."""
+    bound, unit = UPPER.get(name, (MAX_GAIN, ""))
+    if value > bound:
+        raise ConfigError(f"{name} must be <= {bound:g}{unit}, got {value!r}")
+    if value < -bound:
+        raise ConfigError(f"{name} must be >= {-bound:g}{unit}, got {value!r}")
+    return value
+
+
+def _count(x: float) -> str:
+    """A (possibly astronomical) float count for a message: digits up to 1e15, else 3 figures."""
+    return f"{x:,.0f}" if x < 1e15 else f"{x:.3g}"
+
 
 def _validate(obj: Any, positive: tuple[str, ...], non_negative: tuple[str, ...] = (),
               optional_positive: tuple[str, ...] = ()) -> None:
-    """Check and float-convert the named fields of a frozen dataclass (ConfigError names one)."""
-    for name in positive:
-        object.__setattr__(obj, name, require_positive(name, getattr(obj, name)))
-    for name in non_negative:
-        object.__setattr__(obj, name, require_positive(name, getattr(obj, name), allow_zero=True))
-    for name in optional_positive:
-        if getattr(obj, name) is not None:
-            object.__setattr__(obj, name, require_positive(name, getattr(obj, name)))
+    """Check and float-convert the named fields of a frozen dataclass (ConfigError names one):
+    finite, positive (or non-negative) and within :data:`UPPER` (gains: :data:`MAX_GAIN`)."""
+    for name in (*positive, *non_negative, *optional_positive):
+        value = getattr(obj, name)
+        if value is None and name in optional_positive:
+            continue
+        v = _at_most(name, require_positive(name, value, allow_zero=name in non_negative))
+        object.__setattr__(obj, name, v)
 
 
 @dataclass(frozen=True)
@@ -319,6 +362,8 @@ class DWAConfig:
                 f"objective must be one of {OBJECTIVES.names()}, got {self.objective!r}"
             )
         lim, w = self.robot_model.limits, self.window
+        for name in _LIMIT_NAMES:  # before any arithmetic on them
+            _at_most(name, getattr(lim, name))
         v_span = 2.0 * lim.max_accel * w.dt
         w_span = 2.0 * lim.max_delta_yaw_rate * w.dt
         if w.v_resolution > v_span:
@@ -331,18 +376,21 @@ class DWAConfig:
                 f"yaw_rate_resolution must be <= 2*max_delta_yaw_rate*dt = {w_span:g} so the "
                 f"dynamic window holds a sample per step, got {w.yaw_rate_resolution!r}"
             )
-        k = (v_span / w.v_resolution + 2) * (w_span / w.yaw_rate_resolution + 2)
+        # the widest window: the acceleration reach, but never beyond the limits themselves
+        n_v = min(v_span, lim.max_speed - lim.min_speed) / w.v_resolution + 2
+        n_w = min(w_span, 2.0 * lim.max_yaw_rate) / w.yaw_rate_resolution + 2
+        k = n_v * n_w  # floats: every factor is bounded above, so no overflow
         if k > MAX_SAMPLES:
             raise ConfigError(
                 f"v_resolution={w.v_resolution!r} and yaw_rate_resolution="
-                f"{w.yaw_rate_resolution!r} give ~{int(k):,} samples; at most "
+                f"{w.yaw_rate_resolution!r} give ~{_count(k)} samples; at most "
                 f"{MAX_SAMPLES:,} are allowed"
             )
         steps = math.ceil(w.predict_time / w.dt - 1e-9)
         if k * steps > MAX_ROLLOUT_POSES:
             raise ConfigError(
                 f"predict_time={w.predict_time!r} s at dt={w.dt!r} s ({steps:,} steps) "
-                f"with ~{int(k):,} samples rolls out ~{int(k * steps):,} poses per control step; "
+                f"with ~{_count(k)} samples rolls out ~{_count(k * steps)} poses per control step; "
                 f"at most {MAX_ROLLOUT_POSES:,} are allowed (shorten predict_time or coarsen "
                 "the resolutions)"
             )

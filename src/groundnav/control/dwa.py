@@ -63,6 +63,7 @@ would continue into the wall.
 from __future__ import annotations
 
 import math
+import reprlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -70,6 +71,9 @@ from numba import njit
 
 from groundnav.control.config import (
     FLAT_NAMES,
+    MAX_COORD,
+    MAX_SPEED,
+    MAX_YAW_RATE,
     DWAConfig,
     FoxGains,
     PythonRoboticsGains,
@@ -294,16 +298,14 @@ class DWAPlanner:
         Raises
         ------
         ConfigError
-            When the goal or the path is not finite.
+            When the pose, twist, goal or path is not finite or out of range (coordinates
+            within +-:data:`~groundnav.control.config.MAX_COORD` m, speed within +-MAX_SPEED,
+            yaw rate within +-MAX_YAW_RATE), checked before any work.
         """
+        _check_state(pose, twist)
+        g, p = _check_goal_path(goal, path)
         win, lim = self.config.window, self.robot.limits
         obs = as_obstacles(obstacles)
-        g = np.asarray(goal, dtype=float).reshape(-1)[:2]
-        if g.shape != (2,) or not (math.isfinite(g[0]) and math.isfinite(g[1])):
-            raise ConfigError(f"goal must be a finite (x, y), got {goal!r}")
-        p = np.asarray(path, dtype=float).reshape(-1, 2) if path is not None else None
-        if p is not None and not np.all(np.isfinite(p)):
-            raise ConfigError("path must contain finite (x, y) points")
         state = pose.as_array()
         window = dynamic_window(lim, twist.v, twist.omega, win.dt)
         samples = sample_window(window, win.v_resolution, win.yaw_rate_resolution)
@@ -378,6 +380,46 @@ class DWAPlanner:
                                np.abs(samples[:, 1]) / lim.max_delta_yaw_rate)
         slowest = np.flatnonzero(stop_time <= stop_time.min() + 1e-9)
         return int(slowest[np.argmax(min_clear[slowest])])
+
+
+def _check_state(pose: Pose, twist: Twist) -> None:
+    """One-line ConfigError unless pose and twist are finite and in range (scalar checks only:
+    this runs every control step; ``not (a <= b)`` also catches NaN)."""
+    if not isinstance(pose, Pose):
+        raise ConfigError(f"pose must be a Pose, got {type(pose).__name__}")
+    if not isinstance(twist, Twist):
+        raise ConfigError(f"twist must be a Twist, got {type(twist).__name__}")
+    for name, value, bound, unit in (("pose.x", pose.x, MAX_COORD, "m"),
+                                     ("pose.y", pose.y, MAX_COORD, "m"),
+                                     ("twist.v", twist.v, MAX_SPEED, "m/s"),
+                                     ("twist.omega", twist.omega, MAX_YAW_RATE, "rad/s")):
+        if not -bound <= value <= bound:
+            raise ConfigError(f"{name} must be a finite number within +-{bound:g} {unit}, "
+                              f"got {value!r}")
+    if not math.isfinite(pose.yaw):
+        raise ConfigError(f"pose.yaw must be a finite angle (rad), got {pose.yaw!r}")
+
+
+def _check_goal_path(goal: object, path: object) -> tuple[np.ndarray, np.ndarray | None]:
+    """The goal as a (2,) array and the path as (N, 2), or a one-line ConfigError unless every
+    coordinate is finite and within +-MAX_COORD m."""
+    try:
+        g = np.asarray(goal, dtype=float).reshape(-1)[:2]  # (x, y, yaw) goals: yaw unused
+    except (TypeError, ValueError):
+        g = np.zeros(0)
+    if g.shape != (2,) or not (abs(g[0]) <= MAX_COORD and abs(g[1]) <= MAX_COORD):
+        raise ConfigError(f"goal must be a finite (x, y) within +-{MAX_COORD:g} m, "
+                          f"got {reprlib.repr(goal)}")
+    if path is None:
+        return g, None
+    try:
+        p = np.asarray(path, dtype=float).reshape(-1, 2)
+    except (TypeError, ValueError):
+        raise ConfigError(f"path must be (N, 2) points (m), got {reprlib.repr(path)}") from None
+    if p.size and not (np.abs(p).max() <= MAX_COORD):
+        raise ConfigError(f"path must contain finite (x, y) points within +-{MAX_COORD:g} m, "
+                          f"got {reprlib.repr(p[~(np.abs(p) <= MAX_COORD).all(axis=1)][0])}")
+    return g, p
 
 
 def dwa_config(scenario: Scenario) -> DWAConfig:
