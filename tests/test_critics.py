@@ -27,6 +27,7 @@ from groundnav.control.critics import (
     StuckTurnSelector,
     ToGoalHeadingCritic,
     free_arc_distance,
+    local_goal,
 )
 from groundnav.control.obstacles import PointObstacles
 from groundnav.errors import GroundnavError
@@ -247,3 +248,30 @@ def test_base_critic_lifecycle_defaults():
     assert scored(c, np.zeros((3, 1, 3)), ctx(np.zeros((3, 2)))).tolist() == [2.0] * 3
     c.debrief(Twist(0.0, 0.0))
     c.reset()
+
+
+def test_local_goal_is_the_path_point_at_the_lookahead_or_the_path_end():
+    # an L-shaped path: (0,0) -> (4,0) -> (4,4) at 1 m spacing; the robot stands at (0.9, 0.1)
+    path = np.array([[x, 0.0] for x in range(5)] + [[4.0, y] for y in range(1, 5)], float)
+    c = CriticContext(np.array([0.9, 0.1, 0.0]), np.array([1.5, 0.0]), np.zeros((1, 2)),
+                      np.ones(1), path=path)
+    # nearest vertex (1, 0); 3 m along the path from it is (4, 0); 4.5 m is past (4, 1)
+    np.testing.assert_array_equal(local_goal(c, 3.0), [4.0, 0.0])
+    np.testing.assert_array_equal(local_goal(c, 4.5), [4.0, 2.0])
+    np.testing.assert_array_equal(local_goal(c, 50.0), [4.0, 4.0])
+    np.testing.assert_array_equal(local_goal(c, None), [1.5, 0.0])  # the sub-goal itself
+    no_path = CriticContext(np.zeros(3), np.array([1.5, 0.0]), np.zeros((1, 2)), np.ones(1))
+    np.testing.assert_array_equal(local_goal(no_path, 3.0), [1.5, 0.0])
+    # the goal critics measure to it: an endpoint at (4, 0) is 0 m from the local goal
+    trajs = np.array([[[2.0, 0.0, 0.0], [4.0, 0.0, 0.0]]])
+    assert scored(GoalDistanceCritic(lookahead=3.0), trajs, c)[0] == 0.0
+    assert scored(GoalDistanceCritic(), trajs, c)[0] == 2.5
+    front = GoalFrontCritic(forward_point_distance=0.5, lookahead=3.0)
+    assert scored(front, trajs, c)[0] == pytest.approx(0.5)
+
+
+def test_fox_velocity_prefers_the_target_speed_when_given():
+    context = ctx([[1.0, 0.0], [0.4, 0.0], [0.0, 0.0]], target_speed=0.4,
+                  robot=RobotModel(KinematicLimits(max_speed=1.0, min_speed=-0.5)))
+    np.testing.assert_allclose(scored(FoxVelocityCritic(), np.zeros((3, 2, 3)), context),
+                               [0.6 / 1.5, 0.0, 0.4 / 1.5])

@@ -287,3 +287,23 @@ def test_command_accepts_an_empty_path_and_a_current_speed_beyond_the_limits():
     # faster than max_speed (1 m/s) is physical: the window collapses to the nearest reachable
     cmd, ev = planner.command(START, Twist(3.0, 0.0), GOAL, OBS)
     assert ev.window[:2] == pytest.approx((2.98, 2.98)) and cmd.v == pytest.approx(2.98)
+
+
+def test_pass_speed_is_the_turning_limit_for_intermediate_sub_goals():
+    from groundnav.control.dwa import arrive_speed, pass_speed
+
+    w = math.radians(40)
+    pose = np.zeros(3)
+    # 90 degrees to the side, 1 m away: the circle through it has R = 0.5 m
+    assert pass_speed(pose, np.array([0.0, 1.0]), 1.0, w) == pytest.approx(0.5 * w)
+    # straight ahead: max_speed, however close (no braking: the robot need not stop there)
+    assert pass_speed(pose, np.array([0.1, 0.0]), 1.0, w) == 1.0
+    assert arrive_speed(pose, np.array([0.1, 0.0]), 1.0, 0.2, w) == pytest.approx(0.2)
+    # the planner prefers it for an intermediate sub-goal: beside the robot, it does not speed
+    # up towards max_speed (it used to, and orbited the sub-goal)
+    planner = DWAPlanner(DWAConfig(**FAST))
+    side = (0.0, 0.5)  # pass speed 0.25 m x 40 deg/s = 0.17 m/s, below the window's 0.28
+    cmd, _ = planner.command(Pose(0.0, 0.0, 0.0), Twist(0.3, 0.0), side, np.zeros((0, 2)))
+    assert cmd.v == pytest.approx(0.28)
+    cmd, _ = planner.command(Pose(0.0, 0.0, 0.0), Twist(0.3, 0.0), (5.0, 0.0), np.zeros((0, 2)))
+    assert cmd.v == pytest.approx(0.32)

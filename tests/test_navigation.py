@@ -120,6 +120,9 @@ def test_periodic_replanning_keeps_its_route_on_a_symmetric_obstacle() -> None:
             "unknown_obstacles": [],
             "navigation.replan_period": 1.0,
             "navigation.max_time": 60.0,
+            # this tests the navigator's hysteresis, not DWA's tuning: keep the robot on its
+            # route as the classic gain did (obstacle weight 1 = gain 2 x radius 0.5 m)
+            "local_planner.obstacle_cost_gain": 2.0,
         }
     )
     trace = run(sc)

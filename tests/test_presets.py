@@ -12,6 +12,7 @@ import groundnav.control
 from groundnav.control import DWAConfig, DWAPlanner, make_controller, register_objective
 from groundnav.control.critics import (
     BaseCritic,
+    CriticContext,
     FoxAdmissibilityCritic,
     GoalDistanceCritic,
     ObstacleCritic,
@@ -35,7 +36,8 @@ def test_pythonrobotics_preset_critics_gains_and_stuck_fix():
     cfg = DWAConfig(to_goal_cost_gain=0.3, speed_cost_gain=2.0, obstacle_cost_gain=0.5,
                     stuck_speed=0.01, robot_radius=0.4, goal_radius=0.25, safety_margin=0.05)
     p = pythonrobotics(cfg)
-    assert summary(p) == [("to_goal", 0.3), ("speed", 2.0), ("obstacle", 0.5)]
+    # obstacle weight = gain x footprint radius: the term is r / (clearance + r)
+    assert summary(p) == [("to_goal", 0.3), ("speed", 2.0), ("obstacle", 0.5 * 0.4)]
     heading, _, obstacle = p.critics
     assert heading.reach_radius == 0.25
     assert (obstacle.offset, obstacle.safety_margin) == (0.4, 0.05)
@@ -62,8 +64,10 @@ def test_ros_preset_critics_gains():
     p = ros(cfg)
     assert summary(p) == [("occdist", 0.02), ("oscillation", 1.0), ("path_distance", 10.0),
                           ("goal_distance", 5.0), ("alignment", 10.0), ("goal_front", 5.0)]
-    occ, osc, *_, align, front = p.critics
+    occ, osc, _, goal, align, front = p.critics
     assert (occ.cost_scaling_factor, occ.inflation_clearance) == (5.0, 0.8)
+    # the local goal lies as far along the path as the fastest rollout reaches: 1 m/s x 3 s
+    assert goal.lookahead == front.lookahead == 3.0
     assert (osc.reset_dist, osc.reset_angle) == (0.1, 0.3)
     assert align.forward_point_distance == front.forward_point_distance == 0.4
 
@@ -178,3 +182,17 @@ def test_public_helpers_are_exported():
     assert groundnav.control.register_objective is register_objective
     assert groundnav.control.OBJECTIVES is OBJECTIVES
     assert {"fox1997", "pythonrobotics", "ros"} <= set(OBJECTIVES.names())
+
+
+def test_pythonrobotics_obstacle_term_is_scale_free():
+    # the same clearances in robot radii cost the same for a 0.1 m and a 1 m robot, and the
+    # 1 m robot keeps PythonRobotics' 1 / centre distance
+    costs = []
+    for r in (0.1, 1.0):
+        obstacle = pythonrobotics(DWAConfig(robot_radius=r)).critics[2]
+        clearance = np.array([0.5, 2.0]) * r
+        obstacle.prepare(CriticContext(np.zeros(3), np.array([5.0, 0.0]), np.zeros((2, 2)),
+                                       clearance))
+        costs.append(obstacle.weight * obstacle.score(np.zeros((2, 1, 3))))
+    np.testing.assert_allclose(costs[0], costs[1])
+    np.testing.assert_allclose(costs[1], [1 / 1.5, 1 / 3.0])

@@ -210,10 +210,12 @@ class ToGoalHeadingCritic(BaseCritic):
 class SpeedCritic(BaseCritic):
     """PythonRobotics speed cost: ``max_speed - v`` of the sample (m/s).
 
-    When the planner is told to stop at the goal, the preferred speed is instead the "arrive"
-    speed ``context.target_speed`` (the fastest speed from which the robot can still stop at
-    the goal) and the cost is ``|target - v|``; this keeps a sluggish robot from orbiting a
-    goal it reaches too fast.
+    When the planner gives a preferred speed ``context.target_speed`` the cost is instead
+    ``|target - v|``: the "arrive" speed for the goal where the run ends (the fastest speed
+    from which the robot can still stop there), the "pass" speed for an intermediate sub-goal
+    (the fastest from which it can still turn through it). This keeps a sluggish robot from
+    orbiting a (sub-)goal it reaches too fast: rewarded for max_speed whatever its heading,
+    it circles any sub-goal inside its turning circle.
 
     Parameters
     ----------
@@ -454,7 +456,8 @@ class FoxDistanceCritic(BaseCritic):
 @dataclass
 class FoxVelocityCritic(BaseCritic):
     """Fox velocity term as a cost: ``(max_speed - v) / (max_speed - min_speed)`` in [0, 1],
-    with the limits of ``context.robot``.
+    with the limits of ``context.robot``; ``|target - v| / (max_speed - min_speed)`` when the
+    planner gives a preferred speed ``context.target_speed`` (see :class:`SpeedCritic`).
 
     Parameters
     ----------
@@ -471,13 +474,34 @@ class FoxVelocityCritic(BaseCritic):
         ctx = self.context
         lim = ctx.robot.limits
         span = max(lim.max_speed - lim.min_speed, 1e-12)
-        return (lim.max_speed - ctx.samples[:, 0]) / span
+        if ctx.target_speed is None:
+            return (lim.max_speed - ctx.samples[:, 0]) / span
+        return np.abs(ctx.target_speed - ctx.samples[:, 0]) / span
 
 
 def _reference_path(context: CriticContext) -> np.ndarray:
     if context.path is not None and len(context.path) > 0:
         return context.path
     return np.vstack([context.pose[:2], context.goal])
+
+
+def local_goal(context: CriticContext, lookahead: float | None) -> np.ndarray:
+    """ROS's local goal: the point of the path ``lookahead`` m (along the path) beyond the path
+    vertex nearest the robot, or the path's end when it is shorter; ``context.goal`` without
+    a path or with ``lookahead=None``.
+
+    ROS scores the goal distance against the end of the global plan cropped to the local
+    costmap, a few metres ahead. Measured to a sub-goal closer than the horizon's reach, the
+    endpoint that lands on the sub-goal wins: the robot creeps at (sub-goal distance) /
+    (horizon) m/s, however free the space is.
+    """
+    path = context.path
+    if lookahead is None or path is None or len(path) < 2:
+        return context.goal
+    i0 = int(np.argmin(np.hypot(*(path - context.pose[:2]).T)))
+    along = np.cumsum(np.hypot(*np.diff(path[i0:], axis=0).T))
+    j = int(np.searchsorted(along, lookahead))
+    return path[min(i0 + j + 1, len(path) - 1)] if along.size else path[-1]
 
 
 def _forward_points(trajectories: np.ndarray, distance: float) -> np.ndarray:
@@ -507,21 +531,26 @@ class PathDistanceCritic(BaseCritic):
 
 @dataclass
 class GoalDistanceCritic(BaseCritic):
-    """ROS goal cost: Euclidean distance (m) from the trajectory endpoint to the goal.
+    """ROS goal cost: Euclidean distance (m) from the trajectory endpoint to the goal, or to
+    the local goal ``lookahead`` m along the path (:func:`local_goal`).
 
     Parameters
     ----------
     weight : float
         ``goal_distance_bias`` (cost per m).
+    lookahead : float or None
+        Distance along the path of the local goal (m); None: the (sub-)goal itself.
     name : str
         Key of the score in the evaluation.
     """
 
     weight: float = 24.0
+    lookahead: float | None = None
     name: str = "goal_distance"
 
     def score(self, trajectories: np.ndarray) -> np.ndarray:
-        return np.hypot(*(trajectories[:, -1, :2] - self.context.goal).T)
+        goal = local_goal(self.context, self.lookahead)
+        return np.hypot(*(trajectories[:, -1, :2] - goal).T)
 
 
 @dataclass
@@ -555,7 +584,8 @@ class AlignmentCritic(BaseCritic):
 @dataclass
 class GoalFrontCritic(BaseCritic):
     """ROS goal-front cost: goal distance (m) of the point ``forward_point_distance`` ahead of
-    the endpoint.
+    the endpoint (to the local goal ``lookahead`` m along the path, as
+    :class:`GoalDistanceCritic`).
 
     Parameters
     ----------
@@ -563,17 +593,20 @@ class GoalFrontCritic(BaseCritic):
         ``goal_distance_bias`` (cost per m).
     forward_point_distance : float
         How far ahead of the endpoint the point lies (m).
+    lookahead : float or None
+        Distance along the path of the local goal (m); None: the (sub-)goal itself.
     name : str
         Key of the score in the evaluation.
     """
 
     weight: float = 24.0
     forward_point_distance: float = 0.325
+    lookahead: float | None = None
     name: str = "goal_front"
 
     def score(self, trajectories: np.ndarray) -> np.ndarray:
         fp = _forward_points(trajectories, self.forward_point_distance)
-        return np.hypot(*(fp - self.context.goal).T)
+        return np.hypot(*(fp - local_goal(self.context, self.lookahead)).T)
 
 
 @dataclass

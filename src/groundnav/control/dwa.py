@@ -100,6 +100,7 @@ __all__ = [
     "dwa_config",
     "free_arc_distance",
     "from_scenario",
+    "pass_speed",
 ]
 
 
@@ -154,13 +155,33 @@ def arrive_speed(
     >>> round(arrive_speed(np.zeros(3), np.array([2.0, 0.0]), 1.0, 0.2, 0.7), 4)  # sqrt(0.8)
     0.8944
     """
+    d = math.hypot(goal[0] - pose[0], goal[1] - pose[1])
+    return min(math.sqrt(2.0 * max_accel * d), pass_speed(pose, goal, max_speed, max_yaw_rate))
+
+
+def pass_speed(pose: np.ndarray, goal: np.ndarray, max_speed: float,
+               max_yaw_rate: float) -> float:
+    """Fastest speed from which the robot can still pass through ``goal`` (not stop there).
+
+    The turning limit of :func:`arrive_speed` alone: faster than ``max_yaw_rate * R``, R the
+    radius of the circle through the goal tangent to the current heading, the robot cannot
+    turn tightly enough and would orbit the goal. The preferred speed towards an intermediate
+    sub-goal (a robot rewarded for max_speed whatever its heading circles sub-goals that lie
+    to its side).
+
+    Examples
+    --------
+    >>> import numpy as np, math
+    >>> round(pass_speed(np.zeros(3), np.array([0.0, 1.0]), 1.0, 0.7), 4)  # R = 0.5 m
+    0.35
+    >>> pass_speed(np.zeros(3), np.array([5.0, 0.0]), 1.0, 0.7)  # straight ahead
+    1.0
+    """
     dx, dy = goal[0] - pose[0], goal[1] - pose[1]
-    d = math.hypot(dx, dy)
-    v = min(max_speed, math.sqrt(2.0 * max_accel * d))
     s = abs(math.sin(math.atan2(dy, dx) - pose[2]))
-    if s > 1e-9:
-        v = min(v, max_yaw_rate * d / (2.0 * s))
-    return v
+    if s <= 1e-9:
+        return max_speed
+    return min(max_speed, max_yaw_rate * math.hypot(dx, dy) / (2.0 * s))
 
 
 @dataclass(frozen=True)
@@ -314,9 +335,10 @@ class DWAPlanner:
         if stop_at_goal and win.goal_radius > 0:
             steps = _arrival_steps(traj, float(g[0]), float(g[1]), win.goal_radius**2)
         min_clear = trajectory_clearance(obs, traj, self.robot, win.obstacle_range, steps)
-        target = None
         if stop_at_goal:
             target = arrive_speed(state, g, lim.max_speed, lim.max_accel, lim.max_yaw_rate)
+        else:
+            target = pass_speed(state, g, lim.max_speed, lim.max_yaw_rate)
         ctx = CriticContext(state, g, samples, min_clear, twist=twist, robot=self.robot,
                             obstacles=obs, obstacle_range=win.obstacle_range, path=p,
                             target_speed=target)

@@ -9,8 +9,9 @@ Users add objectives with :func:`register_objective`.
 ``"pythonrobotics"``
     A. Sakai et al., PythonRobotics ``PathPlanning/DynamicWindowApproach/
     dynamic_window_approach.py``: to_goal_cost_gain * final heading error + speed_cost_gain *
-    (max_speed - v) + obstacle_cost_gain / (clearance + footprint radius) (= 1 / centre
-    distance for a circle), inf on collision; the stuck fix as a selector.
+    (max_speed - v) + obstacle_cost_gain * r / (clearance + r), r the footprint radius (= 1 /
+    centre distance for PythonRobotics' 1 m disc), inf on collision; the stuck fix as a
+    selector.
 ``"fox1997"``
     D. Fox, W. Burgard, S. Thrun, "The Dynamic Window Approach to Collision Avoidance", IEEE
     Robotics & Automation Magazine 4(1):23-33, 1997: admissible velocities (a hard critic) and
@@ -88,15 +89,25 @@ def pythonrobotics(config: DWAConfig) -> Preset:
     -------
     Preset
         ``to_goal`` (to_goal_cost_gain), ``speed`` (speed_cost_gain), ``obstacle``
-        (obstacle_cost_gain) and the ``stuck_turn`` selector (stuck_speed).
+        (obstacle_cost_gain * footprint radius) and the ``stuck_turn`` selector (stuck_speed).
+
+    Notes
+    -----
+    The obstacle term is ``gain * r / (clearance + r)``, r the footprint radius: the same as
+    PythonRobotics' ``gain / (centre distance)`` for its 1 m robot, and dimensionless, so it
+    weighs clearance relative to the robot's size. The plain ``1 / (clearance + r)`` grows as
+    1/r: for a 0.1 m robot its slope, times the clearance a faster rollout gives up over the
+    horizon, outweighs the speed term whenever the rollout heads even slightly towards an
+    obstacle, and the robot creeps at a few cm/s in open space.
     """
     g, w = config.pythonrobotics, config.window
+    r = config.robot_model.footprint_radius
     return Preset(
         (
             ToGoalHeadingCritic(g.to_goal_cost_gain, w.goal_radius),
             SpeedCritic(g.speed_cost_gain),
-            ObstacleCritic(g.obstacle_cost_gain, w.safety_margin,
-                           config.robot_model.footprint_radius),
+            # weight gain * r: the term is r / (clearance + r), dimensionless (see the docstring)
+            ObstacleCritic(g.obstacle_cost_gain * r, w.safety_margin, r),
         ),
         (StuckTurnSelector(g.stuck_speed),),
     )
@@ -141,18 +152,22 @@ def ros(config: DWAConfig) -> Preset:
     Preset
         ``occdist`` (occdist_scale), ``oscillation`` (hard, relaxable), ``path_distance`` and
         ``alignment`` (path_distance_bias), ``goal_distance`` and ``goal_front``
-        (goal_distance_bias).
+        (goal_distance_bias, measured to the local goal max_speed * predict_time m along the
+        path).
     """
     g, w = config.ros, config.window
     fpd = g.forward_point_distance
+    # the local goal: as far along the path as the fastest rollout reaches (ROS: the end of
+    # the plan cropped to the local costmap), never a sub-goal the horizon overshoots
+    reach = config.robot_model.limits.max_speed * w.predict_time
     return Preset((
         OccDistCritic(g.occdist_scale, g.cost_scaling_factor, g.inflation_clearance,
                       w.safety_margin),
         OscillationCritic(g.oscillation_reset_dist, g.oscillation_reset_angle),
         PathDistanceCritic(g.path_distance_bias),
-        GoalDistanceCritic(g.goal_distance_bias),
+        GoalDistanceCritic(g.goal_distance_bias, reach),
         AlignmentCritic(g.path_distance_bias, fpd),
-        GoalFrontCritic(g.goal_distance_bias, fpd),
+        GoalFrontCritic(g.goal_distance_bias, fpd, reach),
     ))
 
 

@@ -1,0 +1,90 @@
+"""A navigator in free space keeps moving: no creeping, no stalling where a wide path exists.
+
+Issue 9: small robots crept at 0.01-0.03 m/s until the recovery ladder ran out. Three causes,
+each with a unit test elsewhere: the PythonRobotics obstacle term 1 / (clearance + r) grows as
+1 / r (now r / (clearance + r), test_presets), the ROS goal terms measured to a sub-goal closer
+than the horizon reaches (now to the local goal along the path, test_critics), and the speed
+term rewarding max_speed beside a sub-goal (now the pass speed, test_dwa).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from groundnav.geometry import point_to_polyline_distance
+from groundnav.navigation.navigator import run
+from groundnav.scenarios.scenario import validate_dict
+from groundnav.sim.trace import Outcome
+
+pytestmark = pytest.mark.slow
+
+OBJECTIVES = ("pythonrobotics", "fox1997", "ros")
+
+#: Open rooms for a 0.1 m robot, every gap at least 1 m wide. Before the fix: ``gap`` timed out
+#: with pythonrobotics (33 m of creeping and turning, 4 recoveries) and took 68 s with ros;
+#: ``field`` ended stuck with pythonrobotics and timed out with ros (13 m in 120 s).
+OPEN_SPACE = {
+    "gap": {"map": {"bounds": [0, 8, 0, 8], "resolution": 0.1, "walls": True,
+                    "segments": [[4, 0, 4, 3.4], [4, 4.6, 4, 8]]},
+            "start": [1.0, 1.0, 0.0], "goal": [7.0, 7.0]},
+    "field": {"map": {"bounds": [0, 12, 0, 12], "resolution": 0.1, "walls": True,
+                      "obstacles": [[3, 3], [4, 6], [6, 4], [6, 8], [8, 6], [9, 9], [5, 10],
+                                    [10, 5]], "obstacle_radius": 0.4},
+              "start": [1.0, 1.0, 0.0], "goal": [11.0, 11.0]},
+}
+
+
+def _scenario(name: str, data: dict, objective: str, **sections: dict):
+    d = {**data, "name": name, "robot": {"radius": 0.1},
+         "local_planner": {"objective": objective}, **sections}
+    return validate_dict(d, source=name)
+
+
+@pytest.mark.parametrize("objective", OBJECTIVES)
+@pytest.mark.parametrize("world", sorted(OPEN_SPACE))
+def test_a_small_robot_in_open_space_does_not_creep(world, objective):
+    trace = run(_scenario(world, OPEN_SPACE[world], objective))
+    assert trace.outcome == Outcome.REACHED, trace.reason
+    assert trace.metrics.collisions == 0 and trace.metrics.recoveries == 0
+    # the straight line start -> goal is a lower bound on the distance; creeping at 0.03 m/s
+    # (or stalling and turning) averages far below 0.3 m/s
+    start, goal = trace.poses[0, :2], trace.goal
+    straight = float(point_to_polyline_distance(start[None], [goal])[0])
+    assert trace.metrics.path_length >= straight - trace.goal_tolerance
+    assert trace.metrics.path_length / trace.metrics.time > 0.3
+
+
+def _turtlebot3(shared_data: Path, objective: str, **sections: dict):
+    map_yaml = shared_data / "rosmaps" / "turtlebot3_world" / "map.yaml"
+    if not map_yaml.is_file():
+        pytest.skip(f"{map_yaml} not found")
+    data = {"map": {"file": str(map_yaml)}, "start": [-2.0, -0.5, 0.0], "goal": [1.5, 0.5]}
+    return _scenario("turtlebot3", data, objective, **sections)
+
+
+@pytest.mark.parametrize(
+    "objective",
+    ["pythonrobotics", "fox1997",
+     pytest.param("ros", marks=pytest.mark.xfail(
+         strict=True,
+         reason="the global path passes a pillar closer than the controller's conservative "
+                "grid clearance (planning_radius = r lacks the cell circumradius the world and "
+                "GridObstacles add); ros follows the path into that spot and stalls"))],
+)
+def test_turtlebot3_small_robot_reaches_the_goal(shared_data, objective):
+    # issue 9: radius 0.1 m, start (-2, -0.5), goal (1.5, 0.5); the defaults ended stuck
+    trace = run(_turtlebot3(shared_data, objective))
+    assert trace.outcome == Outcome.REACHED, trace.reason
+    assert trace.metrics.collisions == 0
+
+
+@pytest.mark.parametrize("objective", OBJECTIVES)
+def test_turtlebot3_with_a_cell_of_planning_margin_reaches_the_goal(shared_data, objective):
+    # with the global path one cell diagonal (0.075 m at 5 cm cells) clear of the walls, every
+    # objective follows it
+    trace = run(_turtlebot3(shared_data, objective,
+                            global_planner={"inflation_margin": 0.075}))
+    assert trace.outcome == Outcome.REACHED, trace.reason
+    assert trace.metrics.collisions == 0 and trace.metrics.time < 90.0
