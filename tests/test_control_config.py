@@ -160,6 +160,6 @@ def test_the_sample_guard_counts_the_window_the_limits_allow():
 
 def test_scenario_override_of_a_huge_acceleration_is_one_line(tmp_path):
     data = {"start": [0, 0, 0], "goal": [5, 0], "local_planner": {"params": {"max_accel": 1e308}}}
-    with pytest.raises(ConfigError, match="max_accel must be <= 1000") as err:
+    with pytest.raises(ConfigError, match=r"params.max_accel must be .*1e\+308") as err:
         dwa_config(validate_dict(data, source="test"))
     assert "\n" not in str(err.value)
