@@ -75,6 +75,31 @@ def test_prefer_clearance_falls_back_when_the_margin_closes_the_gap() -> None:
     assert np.hypot(*(plain.points - pillar).T).min() <= 1.0 + 1e-9
 
 
+def test_file_maps_prefer_a_cell_diagonal_of_clearance(tmp_path) -> None:
+    from groundnav.maps import ros
+
+    grid = gn.OccupancyGrid.from_ascii(textwrap.dedent("""\
+        ..........
+        ..........
+        ....#.....
+        ..........
+        ..........
+    """), resolution=0.5)
+    ros.save(grid, tmp_path / "room.yaml")
+    sc = gn.get_scenario("subgoal-12x12").model_dump(mode="json")
+    sc["map"] = {"file": str(tmp_path / "room.yaml")}
+    sc.update(start=[0.25, 1.25, 0.0], goal=[4.75, 1.25], unknown_obstacles=[])
+    sc["robot"]["radius"] = 0.2
+    from groundnav.scenarios.scenario import validate_dict
+
+    gp = build(validate_dict(sc, source="test")).global_planner
+    assert isinstance(gp, PreferClearance) and gp.cell_diagonals == 1.0 and gp.margin == 0.0
+    path = gp.plan(grid, (0.25, 1.25), (4.75, 1.25))
+    pillar = np.array([2.25, 1.25])  # the '#' cell's centre
+    # every path point keeps r + one cell diagonal from the pillar's centre
+    assert np.hypot(*(path.points - pillar).T).min() > 0.2 + math.sqrt(2) * 0.5 - 1e-9
+
+
 def test_injected_parts_replace_the_scenarios() -> None:
     sc = gn.get_scenario("subgoal-12x12")
     mine = AStar(connectivity=4, robot_radius=0.5)

@@ -66,12 +66,7 @@ def _turtlebot3(shared_data: Path, objective: str, **sections: dict):
 
 @pytest.mark.parametrize(
     "objective",
-    ["pythonrobotics", "fox1997",
-     pytest.param("ros", marks=pytest.mark.xfail(
-         strict=True,
-         reason="the global path passes a pillar closer than the controller's conservative "
-                "grid clearance (planning_radius = r lacks the cell circumradius the world and "
-                "GridObstacles add); ros follows the path into that spot and stalls"))],
+    ["pythonrobotics", "fox1997", "ros"],
 )
 def test_turtlebot3_small_robot_reaches_the_goal(shared_data, objective):
     # issue 9: radius 0.1 m, start (-2, -0.5), goal (1.5, 0.5); the defaults ended stuck

@@ -4,11 +4,15 @@ A factory takes a validated :class:`~groundnav.scenarios.scenario.Scenario` and 
 object with ``plan(grid, start, goal) -> Path``. The built-in ones configure the grid planners
 from ``global_planner`` and inflate by the robot's inscribed radius plus the obstacles' radius
 (the ROS costmap convention for "lethal"; controllers check the exact footprint). A positive
-``global_planner.inflation_margin`` wraps the planner in :class:`PreferClearance`.
+``global_planner.inflation_margin`` wraps the planner in :class:`PreferClearance`, and so does a
+map file: its obstacles are whole cells, which the inflation (between cell centres) undercuts by
+up to a cell diagonal, so the planner prefers one cell diagonal more (the margin the
+controllers' conservative cell clearance needs to accept the path).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -35,11 +39,15 @@ class PreferClearance:
     planner : AStar or Dijkstra
         The grid planner at the robot's own radius.
     margin : float
-        Extra inflation (m) preferred beyond ``planner.robot_radius``; > 0.
+        Extra inflation (m) preferred beyond ``planner.robot_radius``; >= 0.
+    cell_diagonals : float
+        Further preferred inflation in diagonals of the planned grid's cells (sqrt(2) x
+        resolution each), for maps whose obstacles are cells.
     """
 
     planner: AStar | Dijkstra
     margin: float
+    cell_diagonals: float = 0.0
 
     @property
     def name(self) -> str:
@@ -47,7 +55,8 @@ class PreferClearance:
 
     def plan(self, grid: OccupancyGrid, start: Any, goal: Any) -> Path:
         """The margin path if one exists, else the plain one (see the class docstring)."""
-        wide = replace(self.planner, robot_radius=self.planner.robot_radius + self.margin)
+        extra = self.margin + self.cell_diagonals * math.sqrt(2.0) * grid.resolution
+        wide = replace(self.planner, robot_radius=self.planner.robot_radius + extra)
         try:
             return wide.plan(grid, start, goal)
         except (NoPathFound, StartOccupied, GoalOccupied):
@@ -56,7 +65,8 @@ class PreferClearance:
 
 def _wrap(planner: AStar | Dijkstra, scenario: Scenario) -> AStar | Dijkstra | PreferClearance:
     margin = scenario.global_planner.inflation_margin
-    return PreferClearance(planner, margin) if margin > 0 else planner
+    cells = 1.0 if scenario.map.file is not None else 0.0
+    return PreferClearance(planner, margin, cells) if margin > 0 or cells > 0 else planner
 
 
 def astar(scenario: Scenario) -> AStar | PreferClearance:
