@@ -17,7 +17,7 @@ SRC = Path(groundnav.__file__).resolve().parent
 #: core data < algorithms < simulation < navigation < outputs < CLI < the package entry points.
 LAYERS: dict[str, int] = {
     "errors": 0, "geometry": 0, "grid": 0, "robot": 0, "registry": 0, "maps": 0,
-    "scenarios": 0, "version": 0, "yamlsafe": 0,
+    "scenarios": 0, "version": 0, "yamlsafe": 0, "limits": 0,
     "planning": 1, "control": 1, "costmap": 1,
     "sim": 2,
     "navigation": 3,

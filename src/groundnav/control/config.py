@@ -21,6 +21,14 @@ from typing import Any
 
 from groundnav.errors import ConfigError
 from groundnav.geometry import require_positive
+from groundnav.limits import (
+    MAX_ACCEL,
+    MAX_DISTANCE,
+    MAX_GAIN,
+    MAX_SPEED,
+    MAX_YAW_ACCEL_DEG,
+    MAX_YAW_RATE_DEG,
+)
 from groundnav.registry import OBJECTIVES
 from groundnav.robot import SHAPES, KinematicLimits, RobotModel
 
@@ -28,18 +36,12 @@ MAX_SAMPLES = 1_000_000
 #: Largest (samples x steps) rollout per control step: beyond it one step takes seconds.
 MAX_ROLLOUT_POSES = 5_000_000
 
-#: Physical ranges (the scenario schema documents the same): speeds within +-100 m/s, yaw
-#: rates up to 3600 deg/s, accelerations up to 1000 m/s^2 and 36000 deg/s^2, distances up to
-#: 1000 m, gains up to 1e6, coordinates within +-1e6 m. Checked before any arithmetic, so
+#: Physical ranges (groundnav.limits, shared with the scenario schema): speeds within +-100 m/s,
+#: yaw rates up to 3600 deg/s, accelerations up to 1000 m/s^2 and 36000 deg/s^2, distances up
+#: to 1000 m, gains up to 1e6, coordinates within +-1e6 m. Checked before any arithmetic, so
 #: nothing overflows.
-MAX_SPEED = 100.0
-MAX_YAW_RATE = math.radians(3600.0)
-MAX_ACCEL = 1000.0
-MAX_YAW_ACCEL = math.radians(36000.0)
-MAX_DISTANCE = 1000.0
-MAX_GAIN = 1e6
-#: Largest world coordinate (m) a pose, goal or path point may have.
-MAX_COORD = 1e6
+MAX_YAW_RATE = math.radians(MAX_YAW_RATE_DEG)
+MAX_YAW_ACCEL = math.radians(MAX_YAW_ACCEL_DEG)
 _M, _RAD = (MAX_DISTANCE, " m"), (MAX_YAW_RATE, " rad/s")
 #: Upper bound (of the magnitude) and unit of the numeric fields of the parts below and of the
 #: kinematic limits; a name not listed is a gain, bounded by :data:`MAX_GAIN`.

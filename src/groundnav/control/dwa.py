@@ -71,8 +71,6 @@ from numba import njit
 
 from groundnav.control.config import (
     FLAT_NAMES,
-    MAX_COORD,
-    MAX_SPEED,
     MAX_YAW_RATE,
     DWAConfig,
     FoxGains,
@@ -92,6 +90,7 @@ from groundnav.control.window import (
 )
 from groundnav.errors import ConfigError
 from groundnav.geometry import Pose, Twist
+from groundnav.limits import MAX_COORD, MAX_SPEED
 from groundnav.scenarios.scenario import Scenario
 
 __all__ = [

@@ -24,6 +24,18 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from groundnav import yamlsafe
 from groundnav.errors import ConfigError, short_repr
+from groundnav.limits import (
+    MAX_ACCEL,
+    MAX_COORD,
+    MAX_DISTANCE,
+    MAX_GAIN,
+    MAX_SIZE,
+    MAX_SPEED,
+    MAX_TIME,
+    MAX_WEIGHT,
+    MAX_YAW_ACCEL_DEG,
+    MAX_YAW_RATE_DEG,
+)
 from groundnav.registry import (
     CONTROLLERS,
     DEFAULT_RECOVERIES,
@@ -36,19 +48,6 @@ from groundnav.robot import SHAPES, KinematicLimits, RobotModel
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
 
-#: Largest |coordinate| (m) anywhere in a scenario: 1,000 km, far beyond any ground robot's map.
-MAX_COORD = 1e6
-#: Largest speed (m/s) and acceleration (m/s^2): 360 km/h and ~100 g.
-MAX_SPEED = 100.0
-MAX_ACCEL = 1000.0
-#: Largest robot dimension (m) and distance-like setting (tolerances, ranges, margins; m).
-MAX_SIZE = 100.0
-MAX_DISTANCE = 1000.0
-#: Longest simulated time (s) a run, a stuck check or a replan period may take: one day.
-MAX_TIME = 86400.0
-#: Largest cost gain and heuristic weight: beyond these a sum of critics overflows to inf.
-MAX_GAIN = 1e6
-MAX_WEIGHT = 100.0
 #: Most points sampled along map segments and border walls (one per ``map.resolution``).
 MAX_SEGMENT_POINTS = 10_000_000
 
@@ -148,9 +147,10 @@ class RobotSpec(BaseModel):
     width: float = Field(0.5, gt=0, le=MAX_SIZE, description="m, up to 100")
     max_speed: float = Field(1.0, gt=0, le=MAX_SPEED, description="m/s, up to 100")
     min_speed: float = Field(-0.5, ge=-MAX_SPEED, le=MAX_SPEED, description="m/s, +-100")
-    max_yaw_rate_deg: float = Field(40.0, gt=0, le=3600.0, description="deg/s, up to 3600")
+    max_yaw_rate_deg: float = Field(40.0, gt=0, le=MAX_YAW_RATE_DEG,
+                                    description="deg/s, up to 3600")
     max_accel: float = Field(0.2, gt=0, le=MAX_ACCEL, description="m/s^2, up to 1000")
-    max_delta_yaw_rate_deg: float = Field(40.0, gt=0, le=36000.0,
+    max_delta_yaw_rate_deg: float = Field(40.0, gt=0, le=MAX_YAW_ACCEL_DEG,
                                           description="deg/s^2, up to 36000")
 
     @field_validator("radius")
