@@ -48,6 +48,34 @@ class OccupancyGrid:
     The grid never changes (its arrays are private read-only copies), so what is derived from it
     (``distance_field``, ``inflated``, and planners' arrays through :meth:`derived`) is computed
     once per grid object and kept with it.
+
+    Parameters
+    ----------
+    occupied : numpy.ndarray
+        Non-empty 2D boolean array, ``occupied[row, col]``, row 0 at the bottom.
+    resolution : float
+        Cell side in m/cell, in [``MIN_RESOLUTION``, ``MAX_RESOLUTION``].
+    origin : tuple of float
+        (x, y) in m of the lower-left corner of cell (0, 0).
+    unknown : numpy.ndarray or None
+        Optional boolean mask of cells the map did not know, same shape as ``occupied``.
+
+    Raises
+    ------
+    MapError
+        If ``occupied`` is not a non-empty 2D array, has more than ``MAX_CELLS`` cells, or
+        ``unknown`` has another shape.
+    ConfigError
+        If ``resolution`` is out of range or ``origin`` is not a finite (x, y) pair.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> g = OccupancyGrid(np.array([[0, 0, 1], [0, 0, 0]]), resolution=0.5)
+    >>> g
+    OccupancyGrid(2x3 cells, resolution=0.5 m, origin=(0, 0), occupied=1)
+    >>> g.shape, g.extent
+    ((2, 3), (0.0, 1.5, 0.0, 1.0))
     """
 
     occupied: np.ndarray
@@ -93,6 +121,26 @@ class OccupancyGrid:
 
         For values that depend only on this (immutable) grid, such as a planner's padded copy
         of it; ``make`` must return something its users do not mutate (read-only arrays).
+
+        Parameters
+        ----------
+        key : Hashable
+            Name of the derived value, unique per kind of value (e.g. ``("inflated", 0.2)``).
+        make : callable
+            Zero-argument function computing the value; called only on a cache miss.
+
+        Returns
+        -------
+        object
+            The memoised value (the first one made when threads race).
+
+        Examples
+        --------
+        >>> g = OccupancyGrid.from_ascii("..")
+        >>> g.derived("answer", lambda: 42)
+        42
+        >>> g.derived("answer", lambda: 0)  # kept: make is not called again
+        42
         """
         memo: dict[Hashable, Any] = self.__dict__["_memo"]
         try:
@@ -123,6 +171,38 @@ class OccupancyGrid:
 
         By default row 0 of ``occupied`` is the bottom of the map (y = origin.y). Pass
         ``top_row_first=True`` for image-like arrays whose first row is the top.
+
+        Parameters
+        ----------
+        occupied : numpy.ndarray
+            2D array; nonzero cells are occupied.
+        resolution : float
+            Cell side in m/cell.
+        origin : tuple of float
+            (x, y) in m of the lower-left corner of the map.
+        top_row_first : bool
+            True when row 0 of ``occupied`` (and ``unknown``) is the top of the map.
+        unknown : numpy.ndarray or None
+            Optional boolean mask of unknown cells, same shape as ``occupied``.
+
+        Returns
+        -------
+        OccupancyGrid
+
+        Raises
+        ------
+        MapError
+            If ``occupied`` is not 2D, is empty or too large, or ``unknown`` has another shape.
+        ConfigError
+            If ``resolution`` or ``origin`` is invalid.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> g = OccupancyGrid.from_array(np.eye(2), 0.1, top_row_first=True)
+        >>> g.occupied.astype(int)  # row 0 is now the bottom
+        array([[0, 1],
+               [1, 0]])
         """
         occ = np.asarray(occupied)
         if occ.ndim != 2:
@@ -142,7 +222,36 @@ class OccupancyGrid:
     ) -> OccupancyGrid:
         """Grid drawn as text, top line = top of the map.
 
-        ``#@OTWX`` are blocked; ``.SG`` or a space are free.
+        ``#@OTWX`` are blocked; ``.SG`` or a space are free. Blank leading and trailing lines
+        are dropped.
+
+        Parameters
+        ----------
+        text : str or sequence of str
+            The map, one line per row, all lines the same length.
+        resolution : float
+            Cell side in m/cell.
+        origin : tuple of float
+            (x, y) in m of the lower-left corner of the map.
+
+        Returns
+        -------
+        OccupancyGrid
+
+        Raises
+        ------
+        MapError
+            If the map is empty, lines differ in length or a character is not a map character.
+        ConfigError
+            If ``resolution`` or ``origin`` is invalid.
+
+        Examples
+        --------
+        >>> g = OccupancyGrid.from_ascii(["..#",
+        ...                               "..."], resolution=0.5)
+        >>> g.occupied.astype(int)  # row 0 (the bottom line) first
+        array([[0, 0, 0],
+               [0, 0, 1]])
         """
         lines = text.splitlines() if isinstance(text, str) else list(text)
         lines = [ln.rstrip("\r") for ln in lines]
@@ -183,6 +292,38 @@ class OccupancyGrid:
         (so a point maps to its nearest lattice node and the rasterised map is not shifted
         against the true obstacles): the origin is (xmin - res/2, ymin - res/2) and there are
         ``round((max - min) / resolution) + 1`` cells per axis, the max bound included.
+
+        Parameters
+        ----------
+        ox, oy : iterable of float
+            Obstacle point coordinates in m, equally many.
+        resolution : float
+            Cell side in m/cell.
+        bounds : tuple of float or None
+            (xmin, xmax, ymin, ymax) in m; default the points' extent.
+
+        Returns
+        -------
+        OccupancyGrid
+
+        Raises
+        ------
+        MapError
+            If ``ox`` and ``oy`` differ in length or are not finite, there are neither points nor
+            bounds, ``bounds`` is malformed, a point lies outside ``bounds``, or the grid would
+            exceed ``MAX_CELLS``.
+        ConfigError
+            If ``resolution`` is not a valid positive number.
+
+        Examples
+        --------
+        >>> g = OccupancyGrid.from_points([0.0, 1.0, 2.0], [0.0, 0.0, 0.0], 1.0)
+        >>> g
+        OccupancyGrid(1x3 cells, resolution=1 m, origin=(-0.5, -0.5), occupied=3)
+        >>> OccupancyGrid.from_points([5.0], [0.0], 1.0, bounds=(0, 2, 0, 2))
+        Traceback (most recent call last):
+        ...
+        groundnav.errors.MapError: obstacle point (5, 0) lies outside bounds x [0, 2], y [0, 2]
         """
         res = _check_resolution(resolution)
         xs = np.asarray(list(ox), dtype=float).ravel()
@@ -244,14 +385,17 @@ class OccupancyGrid:
     # ----------------------------------------------------------------- geometry
     @property
     def shape(self) -> tuple[int, int]:
+        """(rows, cols) of the grid."""
         return self.occupied.shape  # type: ignore[return-value]
 
     @property
     def rows(self) -> int:
+        """Number of rows (cells along y)."""
         return self.occupied.shape[0]
 
     @property
     def cols(self) -> int:
+        """Number of columns (cells along x)."""
         return self.occupied.shape[1]
 
     @property
@@ -265,6 +409,29 @@ class OccupancyGrid:
 
         Indices are clipped to +-``MAX_INDEX``, so a point however far away (1e308, inf) gives an
         out-of-bounds cell instead of an integer overflow; NaN raises ConfigError.
+
+        Parameters
+        ----------
+        x, y : float or numpy.ndarray
+            World coordinates in m (scalars or broadcastable arrays).
+
+        Returns
+        -------
+        tuple
+            (row, col) as ints for scalar input, int64 arrays otherwise.
+
+        Raises
+        ------
+        ConfigError
+            If a coordinate is not a number or is NaN.
+
+        Examples
+        --------
+        >>> g = OccupancyGrid.from_ascii(["...", "..."], resolution=0.5)
+        >>> g.world_to_cell(1.2, 0.7)
+        (1, 2)
+        >>> g.world_to_cell(-0.1, 0.0)  # outside the map: still a cell index
+        (0, -1)
         """
         ox, oy = self.origin
         try:
@@ -288,7 +455,24 @@ class OccupancyGrid:
         return row.astype(np.int64), col.astype(np.int64)
 
     def cell_to_world(self, row: int | np.ndarray, col: int | np.ndarray):
-        """(x, y) of the centre of cell (row, col)."""
+        """(x, y) of the centre of cell (row, col), in m.
+
+        Parameters
+        ----------
+        row, col : int or numpy.ndarray
+            Cell indices (need not be in bounds).
+
+        Returns
+        -------
+        tuple
+            (x, y) in m as floats for scalar input, float arrays otherwise.
+
+        Examples
+        --------
+        >>> g = OccupancyGrid.from_ascii(["...", "..."], resolution=0.5)
+        >>> g.cell_to_world(1, 2)
+        (1.25, 0.75)
+        """
         ox, oy = self.origin
         x = ox + (np.asarray(col, dtype=float) + 0.5) * self.resolution
         y = oy + (np.asarray(row, dtype=float) + 0.5) * self.resolution
@@ -297,13 +481,52 @@ class OccupancyGrid:
         return x, y
 
     def in_bounds(self, row: int | np.ndarray, col: int | np.ndarray):
-        """True where (row, col) is a cell of this grid."""
+        """True where (row, col) is a cell of this grid.
+
+        Parameters
+        ----------
+        row, col : int or numpy.ndarray
+            Cell indices.
+
+        Returns
+        -------
+        bool or numpy.ndarray
+            A bool for scalar input, a boolean array otherwise.
+
+        Examples
+        --------
+        >>> g = OccupancyGrid.from_ascii(["...", "..."])
+        >>> g.in_bounds(1, 2), g.in_bounds(2, 0)
+        (True, False)
+        """
         row, col = np.asarray(row), np.asarray(col)
         ok = (row >= 0) & (row < self.rows) & (col >= 0) & (col < self.cols)
         return bool(ok) if ok.ndim == 0 else ok
 
     def is_occupied_at(self, x: float | np.ndarray, y: float | np.ndarray):
-        """True where world point (x, y) is in an occupied cell or outside the map."""
+        """True where world point (x, y) is in an occupied cell or outside the map.
+
+        Parameters
+        ----------
+        x, y : float or numpy.ndarray
+            World coordinates in m.
+
+        Returns
+        -------
+        bool or numpy.ndarray
+            A bool for scalar ``x``, a boolean array otherwise.
+
+        Raises
+        ------
+        ConfigError
+            If a coordinate is not a number or is NaN.
+
+        Examples
+        --------
+        >>> g = OccupancyGrid.from_ascii(["..#", "..."], resolution=0.5)
+        >>> g.is_occupied_at(1.2, 0.7), g.is_occupied_at(0.2, 0.2), g.is_occupied_at(-1.0, 0.0)
+        (True, False, True)
+        """
         r, c = self.world_to_cell(x, y)
         r, c = np.atleast_1d(r), np.atleast_1d(c)
         ok = self.in_bounds(r, c)
@@ -317,6 +540,18 @@ class OccupancyGrid:
 
         Exact Euclidean distance via ``scipy.ndimage.distance_transform_edt``; ``inf`` everywhere
         when nothing is occupied. Computed once per grid; the array is read-only.
+
+        Returns
+        -------
+        numpy.ndarray
+            Float array of shape ``self.shape``, distances in m.
+
+        Examples
+        --------
+        >>> g = OccupancyGrid.from_ascii(["..#", "..."], resolution=0.5)
+        >>> g.distance_field().round(3)
+        array([[1.118, 0.707, 0.5  ],
+               [1.   , 0.5  , 0.   ]])
         """
         return self.derived("distance_field", self._distance_field)
 
@@ -329,7 +564,32 @@ class OccupancyGrid:
 
     def inflated(self, radius: float) -> OccupancyGrid:
         """Grid in which every cell whose centre is within ``radius`` m of an occupied centre is
-        occupied (this grid itself for radius 0). Computed once per grid and radius."""
+        occupied (this grid itself for radius 0). Computed once per grid and radius.
+
+        Parameters
+        ----------
+        radius : float
+            Inflation radius in m (typically the robot radius plus a margin), >= 0.
+
+        Returns
+        -------
+        OccupancyGrid
+            Same resolution, origin and unknown mask.
+
+        Raises
+        ------
+        ConfigError
+            If ``radius`` is negative or not a finite number.
+
+        Examples
+        --------
+        >>> g = OccupancyGrid.from_ascii(["..#", "..."], resolution=0.5)
+        >>> g.inflated(0.5).occupied.astype(int)
+        array([[0, 0, 1],
+               [0, 1, 1]])
+        >>> g.inflated(0.0) is g
+        True
+        """
         r = require_positive("robot_radius", radius, allow_zero=True)
         if r == 0.0 or not self.occupied.any():
             return self
@@ -343,6 +603,28 @@ class OccupancyGrid:
         """New grid with the cells containing the given world points marked occupied.
 
         Points outside the map are ignored.
+
+        Parameters
+        ----------
+        x, y : numpy.ndarray
+            World coordinates in m of the points to mark (scalars allowed).
+
+        Returns
+        -------
+        OccupancyGrid
+            A new grid; this one is unchanged.
+
+        Raises
+        ------
+        ConfigError
+            If a coordinate is not a number or is NaN.
+
+        Examples
+        --------
+        >>> g = OccupancyGrid.from_ascii(["...", "..."], resolution=0.5)
+        >>> g.with_occupied([0.1, 9.0], [0.1, 9.0]).occupied.astype(int)
+        array([[1, 0, 0],
+               [0, 0, 0]])
         """
         r, c = self.world_to_cell(np.atleast_1d(x), np.atleast_1d(y))
         ok = self.in_bounds(r, c)
@@ -351,7 +633,13 @@ class OccupancyGrid:
         return OccupancyGrid(occ, self.resolution, self.origin, self.unknown)
 
     def occupied_points(self) -> np.ndarray:
-        """(M, 2) world coordinates of the centres of occupied cells."""
+        """(M, 2) world coordinates (m) of the centres of occupied cells, row-major order.
+
+        Examples
+        --------
+        >>> OccupancyGrid.from_ascii(["..#", "..."], resolution=0.5).occupied_points()
+        array([[1.25, 0.75]])
+        """
         r, c = np.nonzero(self.occupied)
         x, y = self.cell_to_world(r, c)
         return np.column_stack([np.atleast_1d(x), np.atleast_1d(y)])

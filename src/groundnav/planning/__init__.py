@@ -79,7 +79,30 @@ def register_planner(name: str, factory: Callable[..., GlobalPlanner], *,
 
 
 def make_planner(name: str, scenario: Any) -> GlobalPlanner:
-    """The registered planner ``name`` configured from ``scenario`` (ConfigError if unknown)."""
+    """The registered planner ``name`` configured from ``scenario``.
+
+    Parameters
+    ----------
+    name : str
+        A registered planner name (``"astar"``, ``"dijkstra"``, ...).
+    scenario : Scenario
+        The validated scenario whose ``global_planner`` and robot configure it.
+
+    Returns
+    -------
+    GlobalPlanner
+
+    Raises
+    ------
+    ConfigError
+        If ``name`` is not registered.
+
+    Examples
+    --------
+    >>> import groundnav as gn
+    >>> make_planner("dijkstra", gn.get_scenario("subgoal-12x12"))
+    Dijkstra(connectivity=8, corner_cutting=False, robot_radius=0.5)
+    """
     return PLANNERS.make(name, scenario)
 
 
@@ -90,7 +113,39 @@ def grid_planner(
     connectivity: int = 8,
     corner_cutting: bool = False,
 ) -> AStar | Dijkstra:
-    """Grid planner instance from keyword options; ``weight`` is ignored by ``"dijkstra"``."""
+    """Grid planner instance from keyword options; ``weight`` is ignored by ``"dijkstra"``.
+
+    Parameters
+    ----------
+    planner : str
+        ``"astar"`` or ``"dijkstra"`` (the keys of ``GRID_PLANNERS``).
+    weight : float
+        A* heuristic weight, finite and >= 0.
+    robot_radius : float
+        Inflation radius in m, >= 0.
+    connectivity : int
+        4 or 8.
+    corner_cutting : bool
+        Allow diagonal steps past an occupied orthogonal neighbour.
+
+    Returns
+    -------
+    AStar or Dijkstra
+
+    Raises
+    ------
+    ConfigError
+        If ``planner`` is unknown or an option is invalid.
+
+    Examples
+    --------
+    >>> grid_planner("dijkstra", weight=3.0, robot_radius=0.2)
+    Dijkstra(connectivity=8, corner_cutting=False, robot_radius=0.2)
+    >>> grid_planner("rrt")
+    Traceback (most recent call last):
+    ...
+    groundnav.errors.ConfigError: planner must be one of ['astar', 'dijkstra'], got 'rrt'
+    """
     cls = GRID_PLANNERS.get(planner) if isinstance(planner, str) else None
     if cls is None:
         raise ConfigError(f"planner must be one of {sorted(GRID_PLANNERS)}, got {planner!r}")
@@ -118,6 +173,44 @@ def plan(
 
     Raises ``OutOfBounds``, ``StartOccupied``/``GoalOccupied`` (raw grid), ``NoPathFound``, or
     ``ConfigError`` for bad options. ``planner="dijkstra"`` means weight 0.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        The raw map; the search runs on ``grid.inflated(robot_radius)``.
+    start, goal : pair of float
+        World points (x, y) in m.
+    planner, weight, robot_radius, connectivity, corner_cutting
+        As in :func:`grid_planner` (``robot_radius`` in m).
+
+    Returns
+    -------
+    Path
+        From the exact start through cell centres to the exact goal; ``cost`` in m.
+
+    Raises
+    ------
+    ConfigError
+        If an option or end point is invalid.
+    OutOfBounds
+        If the start or goal is outside the map.
+    StartOccupied, GoalOccupied
+        If the start or goal is in an occupied cell of the raw grid.
+    NoPathFound
+        If the start and goal are not connected under the options.
+
+    Examples
+    --------
+    >>> from groundnav.grid import OccupancyGrid
+    >>> grid = OccupancyGrid.from_ascii([".#.", ".#.", ".#."])
+    >>> plan(grid, (0.5, 0.5), (0.5, 2.5)).cost
+    2.0
+    >>> plan(grid, (0.5, 0.5), (2.5, 0.5))
+    Traceback (most recent call last):
+    ...
+    groundnav.errors.NoPathFound: no path from start (0.5, 0.5) (cell (0, 0)) to goal \
+(2.5, 0.5) (cell (0, 2)): they are not connected under robot_radius=0 m, connectivity=8, \
+corner_cutting=False (3 cells explored)
     """
     p = grid_planner(planner, weight, robot_radius, connectivity, corner_cutting)
     return p.plan(grid, start, goal)
@@ -133,6 +226,33 @@ def plan_cells(
     connectivity: int = 8,
     corner_cutting: bool = False,
 ) -> Path:
-    """Like :func:`plan` but between grid cells (row, col); end points are cell centres."""
+    """Like :func:`plan` but between grid cells (row, col); end points are cell centres.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        The raw map.
+    start_cell, goal_cell : pair of int
+        Cells (row, col).
+    planner, weight, robot_radius, connectivity, corner_cutting
+        As in :func:`grid_planner`.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ConfigError, OutOfBounds, StartOccupied, GoalOccupied, NoPathFound
+        As for :func:`plan`, with cells in the messages.
+
+    Examples
+    --------
+    >>> from groundnav.grid import OccupancyGrid
+    >>> grid = OccupancyGrid.from_ascii(["....", ".##.", "...."])
+    >>> path = plan_cells(grid, (0, 0), (2, 3), planner="dijkstra")
+    >>> path.cost, path.planner, path.points[0].tolist()
+    (5.0, 'dijkstra', [0.5, 0.5])
+    """
     p = grid_planner(planner, weight, robot_radius, connectivity, corner_cutting)
     return p.plan_cells(grid, start_cell, goal_cell)

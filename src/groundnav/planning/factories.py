@@ -24,7 +24,14 @@ from groundnav.scenarios.scenario import Scenario
 
 
 def planning_radius(scenario: Scenario) -> float:
-    """Radius (m) the global map is inflated by: inscribed footprint radius + obstacle radius."""
+    """Radius (m) the global map is inflated by: inscribed footprint radius + obstacle radius.
+
+    Examples
+    --------
+    >>> from groundnav.scenarios.scenario import get_scenario
+    >>> planning_radius(get_scenario("subgoal-12x12"))
+    0.5
+    """
     return scenario.robot.inscribed_radius + float(scenario.map.obstacle_radius)
 
 
@@ -51,10 +58,36 @@ class PreferClearance:
 
     @property
     def name(self) -> str:
+        """The wrapped planner's name (``"astar"`` or ``"dijkstra"``)."""
         return self.planner.name
 
     def plan(self, grid: OccupancyGrid, start: Any, goal: Any) -> Path:
-        """The margin path if one exists, else the plain one (see the class docstring)."""
+        """The margin path if one exists, else the plain one (see the class docstring).
+
+        Parameters
+        ----------
+        grid : OccupancyGrid
+            The raw map.
+        start, goal : pair of float
+            World points (x, y) in m.
+
+        Returns
+        -------
+        Path
+
+        Raises
+        ------
+        ConfigError, OutOfBounds, StartOccupied, GoalOccupied, NoPathFound
+            From the plain planner, when even it fails.
+
+        Examples
+        --------
+        >>> from groundnav.grid import OccupancyGrid
+        >>> grid = OccupancyGrid.from_ascii(["#####", "#...#", "#...#", "#...#", "#####"])
+        >>> wide = PreferClearance(AStar(), margin=0.6)
+        >>> wide.plan(grid, (1.5, 1.5), (3.5, 3.5)).cells.tolist()
+        [[1, 1], [2, 2], [3, 3]]
+        """
         extra = self.margin + self.cell_diagonals * math.sqrt(2.0) * grid.resolution
         wide = replace(self.planner, robot_radius=self.planner.robot_radius + extra)
         try:
@@ -70,7 +103,24 @@ def _wrap(planner: AStar | Dijkstra, scenario: Scenario) -> AStar | Dijkstra | P
 
 
 def astar(scenario: Scenario) -> AStar | PreferClearance:
-    """(Weighted) A* with ``global_planner.weight``, ``connectivity`` and ``corner_cutting``."""
+    """(Weighted) A* with ``global_planner.weight``, ``connectivity`` and ``corner_cutting``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Validated scenario; the planner inflates by :func:`planning_radius` (m).
+
+    Returns
+    -------
+    AStar or PreferClearance
+        Wrapped when the scenario asks for an inflation margin or uses a map file.
+
+    Examples
+    --------
+    >>> from groundnav.scenarios.scenario import get_scenario
+    >>> astar(get_scenario("subgoal-12x12"))
+    AStar(connectivity=8, corner_cutting=False, robot_radius=0.5, weight=1.0)
+    """
     gp = scenario.global_planner
     base = AStar(weight=gp.weight, robot_radius=planning_radius(scenario),
                  connectivity=gp.connectivity, corner_cutting=gp.corner_cutting)
@@ -78,7 +128,18 @@ def astar(scenario: Scenario) -> AStar | PreferClearance:
 
 
 def dijkstra(scenario: Scenario) -> Dijkstra | PreferClearance:
-    """Dijkstra with ``global_planner.connectivity`` and ``corner_cutting``."""
+    """Dijkstra with ``global_planner.connectivity`` and ``corner_cutting``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Validated scenario; the planner inflates by :func:`planning_radius` (m).
+
+    Returns
+    -------
+    Dijkstra or PreferClearance
+        Wrapped when the scenario asks for an inflation margin or uses a map file.
+    """
     gp = scenario.global_planner
     base = Dijkstra(robot_radius=planning_radius(scenario), connectivity=gp.connectivity,
                     corner_cutting=gp.corner_cutting)

@@ -244,17 +244,91 @@ class _GridPlanner:
 
     @property
     def heuristic_weight(self) -> float:
+        """Weight of the heuristic in the search (0: no heuristic)."""
         return 0.0
 
     def plan(self, grid: OccupancyGrid, start: Any, goal: Any) -> Path:
-        """Path from world point ``start`` (x, y) to ``goal`` (x, y), in metres."""
+        """Path from world point ``start`` (x, y) to ``goal`` (x, y), in metres.
+
+        Parameters
+        ----------
+        grid : OccupancyGrid
+            The raw map; the search runs on ``grid.inflated(self.robot_radius)``.
+        start, goal : pair of float
+            World points (x, y) in m.
+
+        Returns
+        -------
+        Path
+            From the exact start through cell centres to the exact goal.
+
+        Raises
+        ------
+        ConfigError
+            If an end point is not a pair of finite numbers.
+        OutOfBounds
+            If the start or goal is outside the map.
+        StartOccupied, GoalOccupied
+            If the start or goal is in an occupied cell of the raw grid.
+        NoPathFound
+            If the goal cannot be reached under the planner's options (or an end point inside
+            the inflation zone cannot leave or be approached by it).
+
+        Examples
+        --------
+        >>> from groundnav.grid import OccupancyGrid
+        >>> grid = OccupancyGrid.from_ascii(["....", ".##.", "...."])
+        >>> path = AStar().plan(grid, (0.5, 0.5), (3.5, 2.5))
+        >>> path.cost, path.cells.tolist()
+        (5.0, [[0, 0], [0, 1], [0, 2], [0, 3], [1, 3], [2, 3]])
+        >>> AStar().plan(grid, (1.5, 1.5), (0.5, 0.5))
+        Traceback (most recent call last):
+        ...
+        groundnav.errors.StartOccupied: start (1.5, 1.5) (cell (1, 1)) is inside an obstacle
+        """
         sxy = _world_point("start", start)
         gxy = _world_point("goal", goal)
         s, g = grid.world_to_cell(*sxy), grid.world_to_cell(*gxy)
         return run_query(grid, s, g, sxy, gxy, **self._kwargs())
 
     def plan_cells(self, grid: OccupancyGrid, start_cell: Any, goal_cell: Any) -> Path:
-        """Path between grid cells (row, col); the path's end points are the cell centres."""
+        """Path between grid cells (row, col); the path's end points are the cell centres.
+
+        Parameters
+        ----------
+        grid : OccupancyGrid
+            The raw map; the search runs on ``grid.inflated(self.robot_radius)``.
+        start_cell, goal_cell : pair of int
+            Cells (row, col).
+
+        Returns
+        -------
+        Path
+
+        Raises
+        ------
+        ConfigError
+            If an end point is not a pair of ints.
+        OutOfBounds
+            If the start or goal is outside the map.
+        StartOccupied, GoalOccupied
+            If the start or goal is in an occupied cell of the raw grid.
+        NoPathFound
+            If the goal cannot be reached under the planner's options (or an end point inside
+            the inflation zone cannot leave or be approached by it).
+
+        Examples
+        --------
+        >>> from groundnav.grid import OccupancyGrid
+        >>> grid = OccupancyGrid.from_ascii(["....", ".##.", "...."])
+        >>> Dijkstra(connectivity=4).plan_cells(grid, (0, 0), (2, 3)).cost
+        5.0
+        >>> Dijkstra().plan_cells(grid, (0, 0), (5, 5))
+        Traceback (most recent call last):
+        ...
+        groundnav.errors.OutOfBounds: goal cell (5, 5) is outside the map of 3 x 4 cells \
+(rows 0..2, cols 0..3)
+        """
         s = _cell_arg("start_cell", start_cell)
         g = _cell_arg("goal_cell", goal_cell)
         sxy, gxy = (
@@ -278,6 +352,31 @@ class AStar(_GridPlanner):
 
     ``weight=1`` is optimal; ``weight=w>1`` returns a path of cost at most w times optimal and
     usually expands fewer cells; ``weight=0`` is Dijkstra. ``robot_radius`` inflates the grid.
+
+    Parameters
+    ----------
+    weight : float
+        Heuristic weight (dimensionless), finite and >= 0.
+    connectivity : int
+        4 or 8 neighbours per cell (keyword-only).
+    corner_cutting : bool
+        Allow diagonal steps past an occupied orthogonal neighbour (keyword-only).
+    robot_radius : float
+        Inflation radius in m, >= 0 (keyword-only).
+
+    Raises
+    ------
+    ConfigError
+        If an option is out of range or of the wrong type.
+
+    Examples
+    --------
+    >>> AStar(weight=2)
+    AStar(connectivity=8, corner_cutting=False, robot_radius=0.0, weight=2.0)
+    >>> AStar(connectivity=6)
+    Traceback (most recent call last):
+    ...
+    groundnav.errors.ConfigError: connectivity must be one of 4, 8, got 6
     """
 
     weight: float = 1.0
@@ -289,12 +388,35 @@ class AStar(_GridPlanner):
 
     @property
     def heuristic_weight(self) -> float:
+        """Weight of the heuristic in the search: ``weight``."""
         return self.weight
 
 
 @dataclass(frozen=True)
 class Dijkstra(_GridPlanner):
-    """Dijkstra's algorithm: the same kernel with the heuristic off (weight 0)."""
+    """Dijkstra's algorithm: the same kernel with the heuristic off (weight 0).
+
+    Parameters
+    ----------
+    connectivity : int
+        4 or 8 neighbours per cell (keyword-only).
+    corner_cutting : bool
+        Allow diagonal steps past an occupied orthogonal neighbour (keyword-only).
+    robot_radius : float
+        Inflation radius in m, >= 0 (keyword-only).
+
+    Raises
+    ------
+    ConfigError
+        If an option is out of range or of the wrong type.
+
+    Examples
+    --------
+    >>> Dijkstra(robot_radius=0.2)
+    Dijkstra(connectivity=8, corner_cutting=False, robot_radius=0.2)
+    >>> Dijkstra().weight
+    0.0
+    """
 
     name = "dijkstra"
 
