@@ -47,6 +47,40 @@ def load(
     those.
     ``unknown_free=False`` makes unknown cells occupied for planners; the ``unknown`` mask is kept
     either way so plots can show it.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Map file; its suffix (case-insensitive) must be in ``ACCEPTED_SUFFIXES``.
+    resolution : float or None
+        Cell side in m/cell: required for images, optional for ``.map``, refused for YAML.
+    unknown_free : bool
+        Treat unknown cells as free instead of occupied.
+    origin : tuple of float
+        (x, y) in m of the lower-left corner, for images and ``.map`` files.
+
+    Returns
+    -------
+    OccupancyGrid
+
+    Raises
+    ------
+    MapError
+        If the suffix is not accepted, the file is missing or malformed, a resolution is
+        missing (images) or given (YAML), or ``origin`` is not two numbers.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     m = pathlib.Path(d) / "tiny.map"
+    ...     _ = m.write_text("type octile\\nheight 2\\nwidth 3\\nmap\\n..@\\n...\\n")
+    ...     load(m, resolution=0.5)
+    OccupancyGrid(2x3 cells, resolution=0.5 m, origin=(0, 0), occupied=1)
+    >>> load("notes.txt")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    groundnav.errors.MapError: map file 'notes.txt' has suffix '.txt', which groundnav cannot ...
     """
     p = Path(path)
     suffix = p.suffix.lower()

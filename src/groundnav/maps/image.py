@@ -61,6 +61,7 @@ class Channels:
 
     @property
     def shape(self) -> tuple[int, int]:
+        """(rows, cols) of the image in pixels."""
         return self.colour_sum.shape  # type: ignore[return-value]
 
 
@@ -75,7 +76,15 @@ def _limit() -> int:
 
 @contextmanager
 def open_image(path: str | os.PathLike[str]) -> Iterator[Image.Image]:
-    """Open an image lazily; refuse it, before decoding, when missing, corrupt or too big."""
+    """Open an image lazily; refuse it, before decoding, when missing, corrupt or too big.
+
+    A context manager yielding the (not yet decoded) Pillow image.
+
+    Raises
+    ------
+    MapError
+        If the file is missing, not a supported image, or larger than ``MAX_IMAGE_PIXELS``.
+    """
     p = Path(path)
     if not is_file(p, "image file"):
         raise MapError(f"image file {shown(p)} does not exist or is not a file")
@@ -140,7 +149,22 @@ def _decode(im: Image.Image, path: Path) -> Channels:
 
 
 def read_channels(path: str | os.PathLike[str]) -> Channels:
-    """Decode an image file (size-guarded) into colour sums and optional alpha, top row first."""
+    """Decode an image file (size-guarded) into colour sums and optional alpha, top row first.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The image file.
+
+    Returns
+    -------
+    Channels
+
+    Raises
+    ------
+    MapError
+        As :func:`open_image`, or when the pixel data are truncated or of an unsupported kind.
+    """
     p = Path(path)
     with open_image(p) as im:
         try:
@@ -153,6 +177,17 @@ def read_channels(path: str | os.PathLike[str]) -> Channels:
 
 
 def check_resolution(resolution: float | None) -> float:
+    """``resolution`` (m/pixel) as a float, or MapError unless it is a finite number > 0.
+
+    Examples
+    --------
+    >>> check_resolution(0.05)
+    0.05
+    >>> check_resolution(-1)
+    Traceback (most recent call last):
+    ...
+    groundnav.errors.MapError: resolution must be finite and > 0 (m/pixel), got -1
+    """
     if resolution is None:
         raise MapError("an image map needs a resolution in m/pixel (--resolution), got none")
     try:
@@ -181,6 +216,41 @@ def load(
     channels. Transparent pixels are composited over white first, so a transparent background is
     free space. The image's top row becomes the top of the map; ``origin`` is the (x, y) of the
     lower-left pixel's lower-left corner.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The image file (see ``IMAGE_SUFFIXES``).
+    resolution : float
+        Pixel side in m/pixel, > 0.
+    origin : tuple of float
+        (x, y) in m of the lower-left corner of the map.
+    threshold : float
+        Occupancy in [0, 1] above which a pixel is an obstacle.
+    negate : bool
+        Light pixels are obstacles instead of dark ones.
+
+    Returns
+    -------
+    OccupancyGrid
+
+    Raises
+    ------
+    MapError
+        If an option is invalid or the image cannot be read (see :func:`read_channels`).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> from PIL import Image
+    >>> pixels = np.array([[0, 255, 255], [255, 255, 255]], dtype=np.uint8)  # black top-left
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     Image.fromarray(pixels).save(pathlib.Path(d) / "plan.png")
+    ...     grid = load(pathlib.Path(d) / "plan.png", resolution=0.1)
+    >>> grid.occupied.astype(int)
+    array([[0, 0, 0],
+           [1, 0, 0]])
     """
     res = check_resolution(resolution)
     try:

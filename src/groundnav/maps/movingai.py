@@ -75,6 +75,32 @@ def load_map(path: str | PathLike[str]) -> OccupancyGrid:
     Raises MapError naming the file, the line number and what was expected for a bad header,
     a wrong number or length of rows, unknown characters, or a size above ``grid.MAX_CELLS``
     (refused before the grid is allocated).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The ``.map`` file.
+
+    Returns
+    -------
+    OccupancyGrid
+        1 m cells, origin (0, 0), file row 0 at the top of the map.
+
+    Raises
+    ------
+    MapError
+        For an unreadable or malformed file (see above).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     m = pathlib.Path(d) / "tiny.map"
+    ...     _ = m.write_text("type octile\\nheight 2\\nwidth 3\\nmap\\n..@\\n...\\n")
+    ...     grid = load_map(m)
+    >>> grid.occupied.astype(int)  # the '@' of the top file row is in grid row 1
+    array([[0, 0, 0],
+           [0, 0, 1]])
     """
     p = Path(path)
     lines = _read_lines(p)
@@ -132,10 +158,12 @@ class MovingAIProblem:
 
     @property
     def start_cell(self) -> tuple[int, int]:
+        """Start as a grid cell (row, col), row 0 at the bottom."""
         return (self.height - 1 - self.start_xy[1], self.start_xy[0])
 
     @property
     def goal_cell(self) -> tuple[int, int]:
+        """Goal as a grid cell (row, col), row 0 at the bottom."""
         return (self.height - 1 - self.goal_xy[1], self.goal_xy[0])
 
 
@@ -197,6 +225,33 @@ def load_scenarios(path: str | PathLike[str]) -> list[MovingAIProblem]:
     """Read a MovingAI ``.scen`` file (``version 1``) as a list of problems in file order.
 
     Blank lines are skipped; a malformed row raises MapError with its line number.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The ``.scen`` file.
+
+    Returns
+    -------
+    list of MovingAIProblem
+        ``optimal_length`` in cells (= m at resolution 1).
+
+    Raises
+    ------
+    MapError
+        If the file is unreadable, line 1 is not ``version 1`` or a row is malformed.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> row = "0\\ttiny.map\\t3\\t2\\t0\\t0\\t2\\t1\\t2.41421356\\n"
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     s = pathlib.Path(d) / "tiny.map.scen"
+    ...     _ = s.write_text("version 1\\n" + row)
+    ...     problems = load_scenarios(s)
+    >>> p = problems[0]
+    >>> p.start_xy, p.start_cell, p.goal_cell, p.optimal_length
+    ((0, 0), (1, 0), (0, 2), 2.41421356)
     """
     p = Path(path)
     lines = _read_lines(p)
@@ -233,6 +288,15 @@ def scen_map(scen: str | PathLike[str]) -> Path | None:
     folder (as written, then its base name); a ``.map`` of the folder with that base name or stem;
     the folder's ``.map`` whose stem is the longest prefix of the ``.scen``'s name (MAPF style,
     ``random-32-32-20-random-1.scen`` -> ``random-32-32-20.map``).
+
+    Parameters
+    ----------
+    scen : str or os.PathLike
+        The ``.scen`` file.
+
+    Returns
+    -------
+    pathlib.Path or None
     """
     scen = Path(scen)
     folder = scen.parent
@@ -268,6 +332,31 @@ def scenario_pairs(paths: Sequence[str | PathLike[str]]) -> list[tuple[Path, Pat
     Each path is a ``.map`` (with ``<map>.scen`` or ``<map>.map.scen`` beside it), a ``.scen``
     file (its map resolved by :func:`scen_map`) or a folder, searched recursively for every
     ``.scen`` whose map is found. Raises ConfigError naming the path that gives no pair.
+
+    Parameters
+    ----------
+    paths : sequence of str or os.PathLike
+        Maps, scenario files or folders.
+
+    Returns
+    -------
+    list of tuple of pathlib.Path
+        (map, scenario file) pairs without duplicates.
+
+    Raises
+    ------
+    ConfigError
+        If a path is missing, of another kind, has no partner file, or no pair is found at all.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     folder = pathlib.Path(d)
+    ...     _ = (folder / "tiny.map").write_text("type octile\\nheight 1\\nwidth 1\\nmap\\n.\\n")
+    ...     _ = (folder / "tiny.map.scen").write_text("version 1\\n")
+    ...     [(m.name, s.name) for m, s in scenario_pairs([d])]
+    [('tiny.map', 'tiny.map.scen')]
     """
     pairs: list[tuple[Path, Path]] = []
     for raw in paths:

@@ -82,7 +82,12 @@ SAVE_FREE_THRESH = 0.196
 
 @dataclass(frozen=True)
 class RosMapInfo:
-    """Validated contents of a map_server YAML file; ``image`` is resolved against its folder."""
+    """Validated contents of a map_server YAML file; ``image`` is resolved against its folder.
+
+    ``resolution`` is in m/pixel, ``origin`` is (x (m), y (m), yaw (rad)) of the lower-left
+    pixel, the thresholds are occupancy probabilities in [0, 1] and ``mode`` is ``trinary``,
+    ``scale`` or ``raw`` (map_server's meanings).
+    """
 
     yaml_path: Path
     image: Path
@@ -143,7 +148,33 @@ def _parse_yaml(path: Path) -> dict[str, Any]:
 
 
 def load_metadata(path: str | os.PathLike[str]) -> RosMapInfo:
-    """Read and validate a map_server YAML file without decoding its image."""
+    """Read and validate a map_server YAML file without decoding its image.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The map YAML file.
+
+    Returns
+    -------
+    RosMapInfo
+
+    Raises
+    ------
+    MapError
+        If the file is missing, not a YAML mapping, has unknown or missing keys, or a value is
+        out of range (the message names the key).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from groundnav.grid import OccupancyGrid
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     _ = save(OccupancyGrid.from_ascii([".#"], 0.05), pathlib.Path(d) / "room.yaml")
+    ...     info = load_metadata(pathlib.Path(d) / "room.yaml")
+    >>> info.resolution, info.origin, info.mode, info.image.name
+    (0.05, (0.0, 0.0, 0.0), 'trinary', 'room.pgm')
+    """
     p = Path(path)
     doc = _parse_yaml(p)
 
@@ -233,6 +264,30 @@ def load(
     The returned grid's ``unknown`` mask holds the unknown cells; ``occupied`` includes them
     unless ``unknown_free`` is True. A nonzero origin yaw raises MapError, since the grid is
     axis-aligned; ``ignore_yaw=True`` loads such a map as if the yaw were 0 (as parts of ROS do).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The map YAML file; a relative ``image`` is resolved against its folder.
+    unknown_free : bool
+        Treat unknown cells as free instead of occupied.
+    ignore_yaw : bool
+        Load a map with a nonzero origin yaw (rad) as if the yaw were 0.
+
+    Returns
+    -------
+    OccupancyGrid
+        Resolution (m/cell) and origin (m) from the YAML, ``unknown`` mask set.
+
+    Raises
+    ------
+    MapError
+        If the YAML is invalid (see :func:`load_metadata`), the yaw is nonzero, or the image is
+        missing, corrupt or too large.
+
+    Examples
+    --------
+    See :func:`save` for a round trip.
     """
     info = load_metadata(path)
     if info.origin_yaw != 0.0 and not ignore_yaw:
@@ -277,6 +332,37 @@ def save(
     written unknown. :func:`load` reproduces ``occupied``, ``unknown``, ``resolution`` and
     ``origin`` exactly when ``occupied`` contains ``unknown`` (load with ``unknown_free=False``)
     or is disjoint from it (load with ``unknown_free=True``).
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        The map to write (its origin yaw is written as 0 rad).
+    yaml_path : str or os.PathLike
+        Where to write the YAML; must end in ``.yaml`` or ``.yml``, its folder must exist.
+    image_name : str or None
+        Plain file name of the image beside the YAML (``.pgm`` or ``.png``); default the YAML's
+        stem + ``.pgm``.
+
+    Returns
+    -------
+    pathlib.Path
+        The path of the written image.
+
+    Raises
+    ------
+    MapError
+        If a name or suffix is invalid, the folder does not exist or a file cannot be written.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from groundnav.grid import OccupancyGrid
+    >>> grid = OccupancyGrid.from_ascii(["..#", "..."], resolution=0.05, origin=(-1.0, 2.0))
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     image = save(grid, pathlib.Path(d) / "room.yaml")
+    ...     back = load(pathlib.Path(d) / "room.yaml")
+    >>> image.name, back, bool((back.occupied == grid.occupied).all())
+    ('room.pgm', OccupancyGrid(2x3 cells, resolution=0.05 m, origin=(-1, 2), occupied=1), True)
     """
     yp = Path(yaml_path)
     if yp.suffix.lower() not in (".yaml", ".yml"):
