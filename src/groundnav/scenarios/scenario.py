@@ -323,7 +323,24 @@ class SensorSpec(BaseModel):
 
 
 class Scenario(BaseModel):
-    """A complete navigation task; see the README for every key."""
+    """A complete navigation task; see the README for every key.
+
+    Build one with :func:`load_scenario`, :func:`get_scenario` or :func:`validate_dict`;
+    positions are metres in the map frame, ``start`` is (x, y, yaw (rad)) (yaw 0 when given as
+    (x, y)).
+
+    Raises
+    ------
+    pydantic.ValidationError
+        When constructed directly with invalid fields (the loaders turn it into one
+        ConfigError line).
+
+    Examples
+    --------
+    >>> sc = get_scenario("subgoal-12x12")
+    >>> sc.start, sc.goal, sc.robot.radius
+    ((1.0, 1.0, 0.0), (8.0, 8.0), 0.5)
+    """
 
     model_config = _STRICT
 
@@ -354,7 +371,13 @@ class Scenario(BaseModel):
 
     # ------------------------------------------------------------------ helpers
     def map_path(self) -> FsPath | None:
-        """The map file resolved against the scenario file's folder."""
+        """The map file resolved against the scenario file's folder (None: no map file).
+
+        Examples
+        --------
+        >>> print(get_scenario("subgoal-12x12").map_path())
+        None
+        """
         if self.map.file is None:
             return None
         p = FsPath(self.map.file)
@@ -367,7 +390,14 @@ class Scenario(BaseModel):
         return p
 
     def known_points(self) -> np.ndarray:
-        """Known obstacle points (M, 2): the listed obstacles plus border walls when asked."""
+        """Known obstacle points (M, 2) in m: the listed obstacles and sampled segments, plus
+        border walls when asked (sampled every ``map.resolution`` m).
+
+        Examples
+        --------
+        >>> get_scenario("subgoal-12x12").known_points().shape
+        (53, 2)
+        """
         pts = [np.asarray(self.map.obstacles, dtype=float).reshape(-1, 2)]
         step = self.map.resolution  # lattice-aligned walls land exactly on cell centres
         if self.map.walls and self.map.bounds is not None:
@@ -379,10 +409,38 @@ class Scenario(BaseModel):
         return np.vstack(pts)
 
     def unknown_points(self) -> np.ndarray:
+        """Obstacle points (M, 2) in m missing from the map, for the sensor to reveal."""
         return np.asarray(self.unknown_obstacles, dtype=float).reshape(-1, 2)
 
     def with_overrides(self, overrides: dict[str, Any]) -> Scenario:
-        """A new validated scenario with dotted keys (``local_planner.max_speed``) replaced."""
+        """A new validated scenario with dotted keys (``local_planner.max_speed``) replaced.
+
+        Parameters
+        ----------
+        overrides : dict
+            Dotted key (aliases allowed, see ``ALIASES``) -> new value in the key's units.
+
+        Returns
+        -------
+        Scenario
+            This scenario is unchanged.
+
+        Raises
+        ------
+        ConfigError
+            If a key does not exist or the result is invalid.
+
+        Examples
+        --------
+        >>> sc = get_scenario("subgoal-12x12")
+        >>> sc.with_overrides({"local_planner.max_speed": 0.5}).robot.max_speed
+        0.5
+        >>> sc.with_overrides({"robot.max_speed": -1.0})
+        Traceback (most recent call last):
+        ...
+        groundnav.errors.ConfigError: overrides: invalid scenario: robot.max_speed: Input should \
+be greater than 0 [m/s, up to 100] (got -1.0)
+        """
         data = self.model_dump(mode="python")
         for key, value in overrides.items():
             set_dotted(data, resolve_alias(key), value)
@@ -390,7 +448,27 @@ class Scenario(BaseModel):
 
 
 def segment_points(segment: tuple[float, float, float, float], step: float) -> np.ndarray:
-    """Points from (x0, y0) to (x1, y1) inclusive, no further apart than ``step``."""
+    """Points from (x0, y0) to (x1, y1) inclusive, no further apart than ``step``.
+
+    Parameters
+    ----------
+    segment : tuple of float
+        (x0, y0, x1, y1) in m.
+    step : float
+        Largest spacing in m, > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        (N, 2) evenly spaced points, N >= 2.
+
+    Examples
+    --------
+    >>> segment_points((0.0, 0.0, 1.0, 0.0), 0.5)
+    array([[0. , 0. ],
+           [0.5, 0. ],
+           [1. , 0. ]])
+    """
     x0, y0, x1, y1 = segment
     n = max(int(math.ceil(math.hypot(x1 - x0, y1 - y0) / step)), 1)
     t = np.linspace(0.0, 1.0, n + 1)
@@ -421,12 +499,41 @@ _RAD_ALIASES = {
 
 
 def resolve_alias(key: str) -> str:
-    """Map a user-facing dotted key to its place in the schema."""
+    """Map a user-facing dotted key to its place in the schema.
+
+    Examples
+    --------
+    >>> resolve_alias("local_planner.robot_radius"), resolve_alias("robot.radius")
+    ('robot.radius', 'robot.radius')
+    """
     return ALIASES.get(key, key)
 
 
 def normalise_override(key: str, value: Any) -> tuple[str, Any]:
-    """Resolve aliases; radian-valued keys without ``_deg`` are converted to the ``_deg`` field."""
+    """Resolve aliases; radian-valued keys without ``_deg`` are converted to the ``_deg`` field.
+
+    Parameters
+    ----------
+    key : str
+        Dotted key as the user wrote it.
+    value : object
+        Its value (rad for the radian aliases such as ``robot.max_yaw_rate``).
+
+    Returns
+    -------
+    tuple
+        (schema key, value in the schema's units).
+
+    Raises
+    ------
+    ConfigError
+        If a radian alias gets something other than a finite number.
+
+    Examples
+    --------
+    >>> normalise_override("robot.max_yaw_rate", 3.141592653589793)
+    ('robot.max_yaw_rate_deg', 180.0)
+    """
     if key in _RAD_ALIASES:
         target = _RAD_ALIASES[key]
         if value is None:
@@ -447,7 +554,25 @@ def normalise_override(key: str, value: Any) -> tuple[str, Any]:
 
 
 def set_dotted(data: dict, key: str, value: Any) -> None:
-    """Set ``data[a][b][c] = value`` for key ``a.b.c``, refusing keys that do not exist."""
+    """Set ``data[a][b][c] = value`` for key ``a.b.c``, refusing keys that do not exist.
+
+    ``local_planner.params.NAME`` may be new (DWAConfig validates it later).
+
+    Raises
+    ------
+    ConfigError
+        If ``key`` is empty or names a key that does not exist (the valid ones are listed).
+
+    Examples
+    --------
+    >>> data = {"robot": {"max_speed": 1.0}}
+    >>> set_dotted(data, "robot.max_speed", 0.5); data
+    {'robot': {'max_speed': 0.5}}
+    >>> set_dotted(data, "robot.max_sped", 0.5)
+    Traceback (most recent call last):
+    ...
+    groundnav.errors.ConfigError: unknown key 'robot.max_sped'; valid keys in robot: max_speed
+    """
     if not isinstance(key, str) or not key:
         raise ConfigError(f"an override key must be a dotted name like robot.max_speed, "
                           f"got {short_repr(key)}")
@@ -474,7 +599,18 @@ _NUMBER = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?")
 
 def parse_value(text: str) -> Any:
     """Parse a command-line value with YAML rules (numbers, true/false, lists), within the
-    limits of :func:`groundnav.yamlsafe.load`; ``1e-3`` is a number, as in YAML 1.2."""
+    limits of :func:`groundnav.yamlsafe.load`; ``1e-3`` is a number, as in YAML 1.2.
+
+    Raises
+    ------
+    ConfigError
+        If the text is not valid YAML or exceeds the yamlsafe limits.
+
+    Examples
+    --------
+    >>> parse_value("1e-3"), parse_value("true"), parse_value("[1, 2]")
+    (0.001, True, [1, 2])
+    """
     value = yamlsafe.load(text, f"value {short_repr(text, 60)}", error=ConfigError).data
     if isinstance(value, str) and len(value) <= 100 and _NUMBER.fullmatch(value.strip()):
         return float(value)
@@ -482,7 +618,35 @@ def parse_value(text: str) -> Any:
 
 
 def parse_assignment(text: str) -> tuple[str, Any]:
-    """``key=value`` -> (schema key, parsed value)."""
+    """``key=value`` -> (schema key, parsed value), as for ``--set``.
+
+    Parameters
+    ----------
+    text : str
+        ``KEY=VALUE``; the value is parsed by :func:`parse_value`, the key by
+        :func:`normalise_override` (aliases, radian keys converted to degrees).
+
+    Returns
+    -------
+    tuple
+        (schema key, value).
+
+    Raises
+    ------
+    ConfigError
+        If there is no ``=`` or no key, or the value cannot be parsed.
+
+    Examples
+    --------
+    >>> parse_assignment("robot.max_speed=0.8")
+    ('robot.max_speed', 0.8)
+    >>> parse_assignment("map.bounds=[0, 5, 0, 5]")
+    ('map.bounds', [0, 5, 0, 5])
+    >>> parse_assignment("robot.max_speed")
+    Traceback (most recent call last):
+    ...
+    groundnav.errors.ConfigError: --set expects KEY=VALUE, got 'robot.max_speed'
+    """
     if "=" not in text:
         raise ConfigError(f"--set expects KEY=VALUE, got {short_repr(text)}")
     key, raw = text.split("=", 1)
@@ -496,7 +660,38 @@ def parse_assignment(text: str) -> tuple[str, Any]:
 def validate_dict(
     data: dict, *, base_dir: str | None = None, source: str = "scenario", lines: Any = None
 ) -> Scenario:
-    """Validate a plain dict into a Scenario, turning pydantic errors into one ConfigError."""
+    """Validate a plain dict into a Scenario, turning pydantic errors into one ConfigError.
+
+    Parameters
+    ----------
+    data : dict
+        The scenario as plain data (as loaded from YAML).
+    base_dir : str or None
+        Folder relative map files are resolved against.
+    source : str
+        What the message names as the origin (a file name, ``"overrides"``).
+    lines : yaml.Node or None
+        The YAML node tree, to name the line of the bad key.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ConfigError
+        Naming the first invalid key, its line when known, the rule and the value.
+
+    Examples
+    --------
+    >>> validate_dict({"start": [0, 0], "goal": [2, 1]}).start
+    (0.0, 0.0, 0.0)
+    >>> validate_dict({"start": [0, 0], "goal": [0, 0]})
+    Traceback (most recent call last):
+    ...
+    groundnav.errors.ConfigError: scenario: invalid scenario: scenario: goal [0.0, 0.0] equals \
+the start; give a different goal
+    """
     if not isinstance(data, dict):
         raise ConfigError(f"{source}: a scenario must be a mapping, got {type(data).__name__}")
     try:
@@ -570,7 +765,32 @@ def _line_of(node: Any, loc: tuple) -> int | None:
 
 def load_scenario(path: str | FsPath) -> Scenario:
     """Load and validate a scenario YAML file (UTF-8, within the :mod:`groundnav.yamlsafe`
-    limits)."""
+    limits).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The scenario file; its folder becomes the scenario's ``base_dir``.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ConfigError
+        If the file cannot be read, is not safe YAML, or is invalid (with the line named).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     p = pathlib.Path(d) / "tiny.yaml"
+    ...     _ = p.write_text("name: tiny\\nstart: [0, 0]\\ngoal: [2, 1]\\n")
+    ...     sc = load_scenario(p)
+    >>> sc.name, sc.goal
+    ('tiny', (2.0, 1.0))
+    """
     p = FsPath(path)
     where = short_repr(str(p), 100)
     try:
@@ -583,13 +803,44 @@ def load_scenario(path: str | FsPath) -> Scenario:
 
 
 def builtin_names() -> list[str]:
-    """Names of the scenarios shipped with groundnav."""
+    """Names of the scenarios shipped with groundnav, sorted.
+
+    Examples
+    --------
+    >>> "subgoal-12x12" in builtin_names()
+    True
+    """
     folder = resources.files("groundnav.scenarios")
     return sorted(f.name[:-5] for f in folder.iterdir() if f.name.endswith(".yaml"))
 
 
 def get_scenario(name_or_path: str | FsPath) -> Scenario:
-    """A built-in scenario by name, or a scenario file by path."""
+    """A built-in scenario by name, or a scenario file by path.
+
+    Parameters
+    ----------
+    name_or_path : str or pathlib.Path
+        A name from :func:`builtin_names`, or a path to a ``.yaml`` file.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ConfigError
+        If the name is unknown and no such file exists, or the file is invalid.
+
+    Examples
+    --------
+    >>> get_scenario("subgoal-12x12").name
+    'subgoal-12x12'
+    >>> get_scenario("nope")
+    Traceback (most recent call last):
+    ...
+    groundnav.errors.ConfigError: unknown scenario 'nope'; built-in scenarios: dwa-field, \
+subgoal-12x12, two-walls, or give a path to a .yaml file
+    """
     name = str(name_or_path)
     if name in builtin_names():
         res = resources.files("groundnav.scenarios") / f"{name}.yaml"
