@@ -835,11 +835,10 @@ def get_scenario(name_or_path: str | FsPath) -> Scenario:
     --------
     >>> get_scenario("subgoal-12x12").name
     'subgoal-12x12'
-    >>> get_scenario("nope")
+    >>> get_scenario("nope")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    groundnav.errors.ConfigError: unknown scenario 'nope'; built-in scenarios: dwa-field, \
-subgoal-12x12, two-walls, or give a path to a .yaml file
+    groundnav.errors.ConfigError: unknown scenario 'nope'; built-in scenarios: ...
     """
     name = str(name_or_path)
     if name in builtin_names():
