@@ -82,7 +82,29 @@ class Parts:
 
 
 def map_bounds(scenario: Scenario, pts: np.ndarray, margin: float) -> tuple[float, ...]:
-    """Map bounds: the scenario's, or the extent of everything in it plus ``margin`` (m)."""
+    """Map bounds: the scenario's, or the extent of everything in it plus ``margin`` (m).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Supplies ``map.bounds``, the start, goal and unknown obstacles.
+    pts : numpy.ndarray
+        (N, 2) known obstacle points in m.
+    margin : float
+        Extra room in m on every side when the bounds are derived.
+
+    Returns
+    -------
+    tuple of float
+        (xmin, xmax, ymin, ymax) in m.
+
+    Examples
+    --------
+    >>> from groundnav.scenarios.scenario import validate_dict
+    >>> sc = validate_dict({"start": [0, 0], "goal": [3, 1]})
+    >>> map_bounds(sc, np.zeros((0, 2)), 1.0)
+    (-1.0, 4.0, -1.0, 2.0)
+    """
     if scenario.map.bounds is not None:
         return tuple(scenario.map.bounds)
     s, g = scenario.start, scenario.goal
@@ -97,6 +119,18 @@ def known_map(scenario: Scenario) -> tuple[OccupancyGrid, np.ndarray, OccupancyG
     A scenario with ``map.file`` gets that file's grid (and no point obstacles); otherwise the
     grid is rasterised from the known points (obstacles, walls, segments) at ``map.resolution``
     within ``map.bounds`` (default: everything in the scenario plus a margin).
+
+    Raises
+    ------
+    MapError
+        If ``map.file`` cannot be loaded or the rasterised grid would be too large.
+
+    Examples
+    --------
+    >>> from groundnav.scenarios.scenario import get_scenario
+    >>> grid, known, file_grid = known_map(get_scenario("subgoal-12x12"))
+    >>> grid, known.shape, file_grid
+    (OccupancyGrid(13x13 cells, resolution=1 m, origin=(-0.5, -0.5), occupied=49), (53, 2), None)
     """
     path = scenario.map_path()
     if path is not None:
@@ -128,12 +162,32 @@ def build(
     """The parts ``scenario`` describes, with ``global_planner`` / ``local_planner`` (when
     given) in place of the registered ones its ``type`` fields name.
 
+    Parameters
+    ----------
+    scenario : Scenario
+        The validated scenario.
+    global_planner : GlobalPlanner or None
+        Replaces ``global_planner.type`` when given.
+    local_planner : LocalPlanner or None
+        Replaces ``local_planner.type`` when given.
+
+    Returns
+    -------
+    Parts
+
     Raises
     ------
     ConfigError
         When a named part is not registered or its settings are invalid.
     MapError
         When ``map.file`` cannot be loaded.
+
+    Examples
+    --------
+    >>> from groundnav.scenarios.scenario import get_scenario
+    >>> parts = build(get_scenario("subgoal-12x12"))
+    >>> parts.global_planner, parts.dt, parts.inflation_radius
+    (Dijkstra(connectivity=8, corner_cutting=False, robot_radius=0.5), 0.1, 0.5)
     """
     lp = local_planner if local_planner is not None else make_controller(
         scenario.local_planner.type, scenario)

@@ -29,7 +29,23 @@ LADDER = DEFAULT_RECOVERIES
 
 @dataclass
 class ProgressChecker:
-    """Stuck when the robot has not moved ``distance`` m from a reference within ``period`` s."""
+    """Stuck when the robot has not moved ``distance`` m from a reference within ``period`` s.
+
+    Parameters
+    ----------
+    distance : float
+        Progress in m that resets the reference.
+    period : float
+        Time in s without that progress after which the robot is stuck.
+
+    Examples
+    --------
+    >>> pc = ProgressChecker(distance=0.5, period=10.0)
+    >>> pc.stuck((0.0, 0.0), 0.0), pc.stuck((0.1, 0.0), 9.0), pc.stuck((0.1, 0.0), 10.0)
+    (False, False, True)
+    >>> pc.stuck((0.7, 0.0), 11.0), pc.progressed
+    (False, True)
+    """
 
     distance: float = 0.5
     period: float = 10.0
@@ -38,12 +54,24 @@ class ProgressChecker:
     _ref_t: float = 0.0
 
     def reset(self, xy: tuple[float, float], t: float) -> None:
+        """Take position ``xy`` (m) at sim time ``t`` (s) as the new reference."""
         self._ref_xy, self._ref_t = (float(xy[0]), float(xy[1])), float(t)
 
     def stuck(self, xy: tuple[float, float], t: float) -> bool:
         """True when no progress was made in the last ``period`` seconds.
 
         ``progressed`` is set when this call saw ``distance`` m of progress (the reference moved).
+
+        Parameters
+        ----------
+        xy : tuple of float
+            Robot position (x, y) in m.
+        t : float
+            Sim time in s.
+
+        Returns
+        -------
+        bool
         """
         self.progressed = False
         if self._ref_xy is None:
@@ -59,7 +87,23 @@ class ProgressChecker:
 @dataclass
 class OscillationDetector:
     """Oscillating when the commanded yaw rate (or speed) flips sign ``flips`` times in ``window`` s
-    while the robot stays within ``radius`` m."""
+    while the robot stays within ``radius`` m.
+
+    Parameters
+    ----------
+    window : float
+        Length in s of the history looked at (it must be at least 90 % full).
+    flips : int
+        Sign flips of the commands (yaw rate plus speed) that count as oscillating.
+    radius : float
+        Largest distance in m from the latest position over the window.
+
+    Examples
+    --------
+    >>> od = OscillationDetector(window=6.0, flips=6, radius=0.5)
+    >>> [od.update(0.5 * k, (0.0, 0.0), 0.0, 0.5 * (-1) ** k) for k in range(12)][-2:]
+    [False, True]
+    """
 
     window: float = 6.0
     flips: int = 6
@@ -67,9 +111,27 @@ class OscillationDetector:
     _hist: list[tuple[float, float, float, float, float]] = field(default_factory=list)
 
     def reset(self) -> None:
+        """Forget the command history."""
         self._hist.clear()
 
     def update(self, t: float, xy: tuple[float, float], v: float, omega: float) -> bool:
+        """Record one step and say whether the robot is oscillating.
+
+        Parameters
+        ----------
+        t : float
+            Sim time in s (non-decreasing).
+        xy : tuple of float
+            Robot position (x, y) in m.
+        v : float
+            Commanded speed in m/s.
+        omega : float
+            Commanded yaw rate in rad/s.
+
+        Returns
+        -------
+        bool
+        """
         self._hist.append((t, xy[0], xy[1], v, omega))
         while self._hist and self._hist[0][0] < t - self.window:
             self._hist.pop(0)
@@ -134,6 +196,30 @@ def override_command(
 
     ``limited(current, target)`` applies the acceleration limits; ``safe(cmd)`` says whether
     driving ``cmd`` and then braking keeps clear of what the robot knows.
+
+    Parameters
+    ----------
+    override : Override
+        The active override.
+    twist : Twist
+        The robot's current twist (m/s, rad/s).
+    limited, safe : callable
+        See above.
+
+    Returns
+    -------
+    tuple
+        (command Twist, override to keep or None).
+
+    Examples
+    --------
+    >>> from groundnav.geometry import Twist
+    >>> spin = Override("rotate", Twist(0.0, 1.0), until=3.0, reversible=True)
+    >>> keep_left_clear = lambda cmd: cmd.omega <= 0  # only turning right is safe
+    >>> cmd, kept = override_command(spin, Twist(0.0, 0.0), lambda cur, tgt: tgt,
+    ...                              keep_left_clear)
+    >>> cmd, kept.twist
+    (Twist(v=-0.0, omega=-1.0), Twist(v=-0.0, omega=-1.0))
     """
     cmd = limited(twist, override.twist)
     if safe(cmd):
@@ -154,9 +240,11 @@ class Replan:
 
     @classmethod
     def from_scenario(cls, scenario: Any) -> Replan:
+        """The behaviour with its defaults (the scenario sets nothing for it)."""
         return cls()
 
     def start(self, ctx: RecoveryContext) -> Override | None:
+        """Ask ``ctx`` to replan; acts at once, so returns None."""
         ctx.replan("recovery")
         return None
 
@@ -171,9 +259,11 @@ class Rotate:
 
     @classmethod
     def from_scenario(cls, scenario: Any) -> Rotate:
+        """The behaviour with its defaults (the scenario sets nothing for it)."""
         return cls()
 
     def start(self, ctx: RecoveryContext) -> Override | None:
+        """A reversible in-place turn at ``max_yaw_rate`` (rad/s) until ``ctx.t + duration``."""
         sub = ctx.subgoal()
         bearing = math.atan2(sub[1] - ctx.pose.y, sub[0] - ctx.pose.x) - ctx.pose.yaw
         sign = 1.0 if math.sin(bearing) >= 0 else -1.0
@@ -192,9 +282,11 @@ class BackUp:
 
     @classmethod
     def from_scenario(cls, scenario: Any) -> BackUp:
+        """The behaviour with its defaults (the scenario sets nothing for it)."""
         return cls()
 
     def start(self, ctx: RecoveryContext) -> Override | None:
+        """A straight reverse until ``ctx.t + duration``, or None when min_speed >= 0."""
         min_speed = ctx.robot.limits.min_speed
         if min_speed >= 0:
             return None
@@ -212,9 +304,11 @@ class Wait:
 
     @classmethod
     def from_scenario(cls, scenario: Any) -> Wait:
+        """The behaviour with its defaults (the scenario sets nothing for it)."""
         return cls()
 
     def start(self, ctx: RecoveryContext) -> Override | None:
+        """A zero twist until ``ctx.t + duration``."""
         return Override(self.name, Twist(0.0, 0.0), ctx.t + self.duration)
 
 
@@ -226,9 +320,11 @@ class SkipSubgoal:
 
     @classmethod
     def from_scenario(cls, scenario: Any) -> SkipSubgoal:
+        """The behaviour with its defaults (the scenario sets nothing for it)."""
         return cls()
 
     def start(self, ctx: RecoveryContext) -> Override | None:
+        """Ask ``ctx`` to skip the current sub-goal; acts at once, so returns None."""
         ctx.skip_subgoal()
         return None
 
@@ -243,16 +339,40 @@ class ClearSensed:
 
     @classmethod
     def from_scenario(cls, scenario: Any) -> ClearSensed:
+        """The behaviour with its defaults (the scenario sets nothing for it)."""
         return cls()
 
     def start(self, ctx: RecoveryContext) -> Override | None:
+        """Ask ``ctx`` to forget unseen sensed obstacles; acts at once, so returns None."""
         ctx.clear_sensed()
         return None
 
 
 def default_behaviours(names: Sequence[str] = DEFAULT_RECOVERIES,
                        scenario: Any = None) -> tuple[Any, ...]:
-    """Behaviour objects for ``names`` from the registry."""
+    """Behaviour objects for ``names`` from the registry.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Registered behaviour names, in escalation order.
+    scenario : Scenario or None
+        Passed to each behaviour's factory.
+
+    Returns
+    -------
+    tuple
+
+    Raises
+    ------
+    ConfigError
+        If a name is not registered.
+
+    Examples
+    --------
+    >>> default_behaviours(("replan", "wait"))
+    (Replan(name='replan'), Wait(duration=2.0, name='wait'))
+    """
     return tuple(RECOVERIES.make(n, scenario) for n in names)
 
 
@@ -272,9 +392,11 @@ class RecoveryLadder:
 
     @property
     def names(self) -> tuple[str, ...]:
+        """The behaviours' names, in escalation order."""
         return tuple(b.name for b in self.behaviours)
 
     def next(self) -> Any | None:
+        """The next behaviour to try, or None when all have been tried."""
         if self.level >= len(self.behaviours):
             return None
         b = self.behaviours[self.level]
@@ -282,4 +404,5 @@ class RecoveryLadder:
         return b
 
     def reset(self) -> None:
+        """Start again from the first behaviour (after the robot made progress)."""
         self.level = 0

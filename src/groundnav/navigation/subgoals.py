@@ -22,6 +22,39 @@ class SubgoalManager:
     point more than ``lookahead`` metres (along the path) beyond the robot's projection on the
     path, pruning passed points; ``final`` (follow_global off) gives only the final goal.
     A sub-goal for which ``blocked(x, y)`` is true is skipped (never the final goal).
+
+    Parameters
+    ----------
+    goal : tuple of float
+        Final goal (x, y) in m.
+    mode : str
+        ``"stride"``, ``"lookahead"`` or ``"final"``.
+    stride : int
+        Waypoint spacing in path points (stride mode), >= 1.
+    tolerance : float
+        Distance in m at which a stride sub-goal counts as reached, > 0.
+    lookahead : float
+        Distance in m along the path to the lookahead target, > 0.
+    path : numpy.ndarray
+        (N, 2) global path in m (may be empty: the goal alone).
+
+    Attributes ``reached``, ``skipped`` and ``passed`` count sub-goals reached, skipped
+    (blocked or by recovery) and pruned as passed.
+
+    Raises
+    ------
+    ConfigError
+        If ``mode``, ``stride``, ``tolerance`` or ``lookahead`` is invalid.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> path = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0], [4.0, 0.0]])
+    >>> m = SubgoalManager(goal=(4.0, 0.0), stride=2, tolerance=0.3, path=path)
+    >>> m.waypoints.tolist(), m.current().tolist()
+    ([[2.0, 0.0], [4.0, 0.0]], [2.0, 0.0])
+    >>> m.update((1.9, 0.1)), m.current().tolist(), m.done
+    (1, [4.0, 0.0], True)
     """
 
     goal: tuple[float, float]
@@ -50,7 +83,13 @@ class SubgoalManager:
 
     # ------------------------------------------------------------------ path
     def set_path(self, path: np.ndarray | None) -> None:
-        """Use a new global path (after planning or replanning); restarts from its beginning."""
+        """Use a new global path (after planning or replanning); restarts from its beginning.
+
+        Parameters
+        ----------
+        path : numpy.ndarray or None
+            (N, 2) points in m; None or empty means the goal alone.
+        """
         pts = np.zeros((0, 2)) if path is None else np.asarray(path, dtype=float).reshape(-1, 2)
         self.path = pts
         self.index = 0
@@ -75,10 +114,11 @@ class SubgoalManager:
     # ------------------------------------------------------------------ queries
     @property
     def done(self) -> bool:
+        """True when only the final goal is left."""
         return self.index >= len(self.waypoints) - 1
 
     def current(self) -> np.ndarray:
-        """The sub-goal DWA should steer to now."""
+        """The sub-goal (x, y) in m DWA should steer to now."""
         return self.waypoints[min(self.index, len(self.waypoints) - 1)]
 
     def queue(self) -> np.ndarray:
@@ -96,7 +136,30 @@ class SubgoalManager:
         xy: tuple[float, float],
         blocked: Callable[[float, float], bool] | None = None,
     ) -> int:
-        """Advance past reached (and blocked) sub-goals; returns how many were reached now."""
+        """Advance past reached (and blocked) sub-goals; returns how many were reached now.
+
+        Parameters
+        ----------
+        xy : tuple of float
+            Robot position (x, y) in m.
+        blocked : callable or None
+            ``blocked(x, y) -> bool``; sub-goals it flags are skipped (never the final goal).
+
+        Returns
+        -------
+        int
+            Sub-goals reached in this call (lookahead mode: path points passed).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> path = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0], [4.0, 0.0]])
+        >>> m = SubgoalManager(goal=(4.0, 0.0), mode="lookahead", lookahead=1.5, path=path)
+        >>> m.update((0.0, 0.0)), m.current().tolist()
+        (0, [2.0, 0.0])
+        >>> m.update((1.2, 0.0)), m.current().tolist()
+        (1, [3.0, 0.0])
+        """
         p = np.asarray(xy, dtype=float)
         before = self._progress
         if len(self.path) >= 2:
@@ -135,7 +198,14 @@ class SubgoalManager:
         return True
 
     def skip(self) -> bool:
-        """Give up the current sub-goal (recovery); False when only the final goal is left."""
+        """Give up the current sub-goal (recovery); False when only the final goal is left.
+
+        Examples
+        --------
+        >>> m = SubgoalManager(goal=(2.0, 0.0), path=[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]])
+        >>> m.skip(), m.current().tolist(), m.skip(), m.skipped
+        (True, [2.0, 0.0], False, 1)
+        """
         if self.done:
             return False
         self.index += 1
