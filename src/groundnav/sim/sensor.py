@@ -23,6 +23,11 @@ class RangeSensor:
     range : float
         Sensing range (m), > 0.
 
+    Raises
+    ------
+    ConfigError
+        If ``range`` is not a finite number > 0.
+
     Examples
     --------
     >>> import numpy as np
@@ -67,6 +72,14 @@ class RangeSensor:
         -------
         ndarray of bool, shape (M,)
             True where the point is in range and in line of sight.
+
+        Examples
+        --------
+        >>> from groundnav.grid import OccupancyGrid
+        >>> wall = OccupancyGrid.from_ascii([".#.."])  # one occupied cell at x in [1, 2]
+        >>> pts = np.array([[3.5, 0.5], [0.5, 0.5]])
+        >>> RangeSensor(5.0).visible((0.5, 0.5), pts, grid=wall).tolist()
+        [False, True]
         """
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
         o = np.asarray(origin, dtype=float)

@@ -14,7 +14,15 @@ from groundnav.geometry import point_to_polyline_distance
 
 
 class Outcome(str, enum.Enum):
-    """How a run ended; every run ends in exactly one of these."""
+    """How a run ended; every run ends in exactly one of these.
+
+    A ``str`` enum, so an outcome compares equal to its value and serialises as it.
+
+    Examples
+    --------
+    >>> Outcome("reached") is Outcome.REACHED, Outcome.NO_PATH == "no_path"
+    (True, True)
+    """
 
     REACHED = "reached"
     COLLISION = "collision"
@@ -25,7 +33,10 @@ class Outcome(str, enum.Enum):
 
 @dataclass
 class Event:
-    """Something that happened during a run (replan, recovery, sensing, sub-goal reached)."""
+    """Something that happened during a run (replan, recovery, sensing, sub-goal reached).
+
+    ``time`` is the sim time in s, ``kind`` a short tag, ``message`` one line for people.
+    """
 
     time: float
     kind: str
@@ -38,6 +49,9 @@ class Metrics:
 
     ``mean_step_ms`` is the mean wall time of a control step (sense, plan, command, move)
     without the first one, which in a fresh process includes compiling the kernels.
+
+    ``time`` is sim time (s); ``path_length``, ``min_clearance`` and ``max_path_deviation`` are
+    in m; ``plan_cost`` is the initial global path's cost in m (None without a global planner).
     """
 
     outcome: str
@@ -57,6 +71,7 @@ class Metrics:
     reason: str = ""
 
     def as_dict(self) -> dict:
+        """The fields as a plain dict (non-finite floats kept; see :meth:`Trace.summary`)."""
         return asdict(self)
 
 
@@ -71,6 +86,11 @@ class Trace:
     replan; ``subgoals[k]`` is the sub-goal DWA steered to at step k and ``subgoal_queue[k]`` the
     remaining ones. ``predicted[k]`` is DWA's chosen trajectory (T, 3); ``samples[k]``, when
     recorded, holds (trajectories (K, T, 3), total cost (K,)) of all sampled trajectories.
+
+    Header fields: ``dt`` (s), ``start`` (x, y, yaw) in m and rad, ``goal`` (m),
+    ``goal_tolerance``, ``robot_radius`` and ``obstacle_radius`` (m), ``robot_rect`` (length,
+    width) in m for rectangular robots, ``sensor_range`` (m, None: no sensor). Runs fill traces
+    through a :class:`TraceRecorder`.
     """
 
     name: str
@@ -103,10 +123,12 @@ class Trace:
 
     @property
     def steps(self) -> int:
+        """Number of control steps (one less than the recorded states)."""
         return max(len(self.times) - 1, 0)
 
     @property
     def initial_path(self) -> np.ndarray | None:
+        """The first global path (N, 2) in m, or None when nothing was planned."""
         return self.global_paths[0][1] if self.global_paths else None
 
     def summary(self) -> dict:
@@ -130,7 +152,23 @@ class Trace:
         }
 
     def save(self, path: str | FsPath) -> None:
-        """Write the trace to a compressed ``.npz`` (arrays) with a JSON header."""
+        """Write the trace to a compressed ``.npz`` (arrays) with a JSON header.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            Output file (numpy adds ``.npz`` when missing). Predictions, samples and the grid
+            are not written.
+
+        Raises
+        ------
+        OSError
+            If the file cannot be written.
+
+        Examples
+        --------
+        See :class:`TraceRecorder` for a save/load round trip.
+        """
         header = {
             "name": self.name,
             "outcome": self.outcome.value,
@@ -163,7 +201,17 @@ class Trace:
 
     @classmethod
     def load(cls, path: str | FsPath) -> Trace:
-        """Read a trace written by :meth:`save` (predictions and samples are not stored)."""
+        """Read a trace written by :meth:`save` (predictions and samples are not stored).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            A file written by :meth:`save`.
+
+        Returns
+        -------
+        Trace
+        """
         with np.load(path, allow_pickle=False) as data:
             h = json.loads(str(data["header"]))
             paths = [
@@ -208,6 +256,26 @@ class TraceRecorder:
         The trace to fill (its header fields already set).
     record_samples : bool
         Keep every step's sampled trajectories and costs (memory-hungry; for animations).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> trace = Trace("demo", Outcome.TIMEOUT, "", 0.1, (0.0, 0.0, 0.0), (1.0, 0.0), 0.2, 0.3)
+    >>> rec = TraceRecorder(trace)
+    >>> rec.state((0.0, 0.0, 0.0), (0.0, 0.0), 1.0)  # the start
+    >>> for x, ms in ((0.05, 2.0), (0.15, 1.0)):
+    ...     rec.step((x, 0.0, 0.0), (0.5, 0.0), 0.8, ms, (1.0, 0.0), np.zeros((0, 2)),
+    ...              np.zeros((1, 3)))
+    >>> tr = rec.finish(Outcome.TIMEOUT, "time limit", sensed_step=np.zeros(0, dtype=int),
+    ...                 reference_path=None)
+    >>> tr.steps, tr.metrics.path_length, tr.metrics.min_clearance, tr.metrics.mean_step_ms
+    (2, 0.15, 0.8, 1.0)
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     tr.save(pathlib.Path(d) / "run.npz")
+    ...     back = Trace.load(pathlib.Path(d) / "run.npz")
+    >>> back.outcome, back.poses[-1].tolist(), back.metrics == tr.metrics
+    (<Outcome.TIMEOUT: 'timeout'>, [0.15, 0.0, 0.0], True)
     """
 
     def __init__(self, trace: Trace, record_samples: bool = False) -> None:
@@ -271,6 +339,32 @@ class TraceRecorder:
 
         ``reference_path`` (N, 2) is what ``max_path_deviation`` measures against (the initial
         global path, or the straight start-goal line).
+
+        Parameters
+        ----------
+        outcome : Outcome
+            How the run ended.
+        reason : str
+            One line saying why.
+        sensed_step : numpy.ndarray
+            First step each unknown obstacle was sensed (-1: never).
+        reference_path : numpy.ndarray or None
+            See above (m).
+        subgoals_reached : int
+            Sub-goals the run reached.
+        plan_cost : float or None
+            Initial global path cost (m).
+        plan_expanded : int or None
+            Nodes the initial global search expanded.
+
+        Returns
+        -------
+        Trace
+
+        Raises
+        ------
+        RuntimeError
+            If the run was already finished (a programming error, not bad input).
         """
         if self.finished:
             raise RuntimeError(f"run {self.trace.name!r} already finished as "
