@@ -157,6 +157,20 @@ def render_frames(
 
     The constrained layout is run once and then switched off so the axes do not move between
     frames; everything not in ``dynamic`` is rendered once into the blitting background.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure to render.
+    dynamic : sequence of matplotlib.artist.Artist
+        The artists the updates change, redrawn every frame.
+    updates : iterable of callable
+        Each sets the artists to one frame's state.
+
+    Yields
+    ------
+    numpy.ndarray
+        uint8 RGB frame (H, W, 3).
     """
     canvas = FigureCanvasAgg(fig)
     fig.draw_without_rendering()
@@ -193,7 +207,33 @@ def animate_search(
     max_frames: int = 150,
 ) -> FsPath:
     """Animate a search: explored cells appear in expansion order (in batches so the frame count
-    stays <= ``max_frames``), then the path is drawn. Writes ``out`` (.gif or .mp4)."""
+    stays <= ``max_frames``), then the path is drawn. Writes ``out`` (.gif or .mp4).
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        The raw map.
+    path : Path
+        The query's result (its ``explored`` cells are animated).
+    out : str or pathlib.Path
+        Output file, ``.gif`` or ``.mp4`` (mp4 needs the ``video`` extra).
+    inflated : OccupancyGrid, float or None
+        The inflated grid or its radius in m, to shade the inflation zone.
+    fps : float
+        Frames per second, > 0.
+    max_frames : int
+        Most frames written, >= 2.
+
+    Returns
+    -------
+    pathlib.Path
+        ``out``.
+
+    Raises
+    ------
+    ConfigError
+        If the suffix, ``fps`` or ``max_frames`` is invalid or mp4 support is missing.
+    """
     out = _check_out(out)
     fps = _check_fps(fps)
     max_frames = _check_int("max_frames", max_frames, 2)
@@ -256,7 +296,13 @@ def animate_search(
 
 # ----------------------------------------------------------------- run
 def frame_steps(n_steps: int, max_frames: int) -> np.ndarray:
-    """Steps 0..n_steps to show, evenly subsampled to at most ``max_frames`` (always the last)."""
+    """Steps 0..n_steps to show, evenly subsampled to at most ``max_frames`` (always the last).
+
+    Examples
+    --------
+    >>> frame_steps(3, 10), frame_steps(100, 5)
+    (array([0, 1, 2, 3]), array([  0,  25,  50,  75, 100]))
+    """
     if n_steps + 1 <= max_frames:
         return np.arange(n_steps + 1)
     return np.unique(np.linspace(0, n_steps, max_frames).round().astype(int))
@@ -275,6 +321,29 @@ def animate_run(
     subsampled to at most ``max_frames``. ``fps=None`` plays at (about) real time, kept within
     1..30 frames per second. ``show_samples`` draws all DWA samples coloured by cost when the
     trace recorded them.
+
+    Parameters
+    ----------
+    trace : Trace
+        The run.
+    out : str or pathlib.Path
+        Output file, ``.gif`` or ``.mp4`` (mp4 needs the ``video`` extra).
+    fps : float or None
+        Frames per second, > 0; None: about real time.
+    show_samples : bool
+        See above.
+    max_frames : int
+        Most frames written, >= 2.
+
+    Returns
+    -------
+    pathlib.Path
+        ``out``.
+
+    Raises
+    ------
+    ConfigError
+        If the suffix, ``fps`` or ``max_frames`` is invalid or mp4 support is missing.
     """
     out = _check_out(out)
     max_frames = _check_int("max_frames", max_frames, 2)

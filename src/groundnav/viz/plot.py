@@ -60,7 +60,15 @@ def _cell_marker_size(ax: Axes, grid: OccupancyGrid) -> float:
 
 
 def search_title(path: Path) -> str:
-    """'planner (w=weight): cost X m, expanded N' for a Path."""
+    """'planner (w=weight): cost X m, expanded N' for a Path.
+
+    Examples
+    --------
+    >>> import groundnav as gn
+    >>> grid = gn.OccupancyGrid.from_ascii(["....", ".##.", "...."])
+    >>> search_title(gn.plan(grid, (0.5, 0.5), (3.5, 2.5)))
+    'astar (w=1): cost 5.00 m, expanded 7'
+    """
     weight = "" if path.planner == "dijkstra" else f" (w={path.weight:g})"
     return f"{path.planner}{weight}: cost {path.cost:.2f} m, expanded {path.expanded}"
 
@@ -84,6 +92,26 @@ def draw_search(
     With ``legend`` the legend goes right of the axes, outside the map. Returns the artists by
     name: ``image``, ``explored`` (PathCollection), ``path`` (Line2D), ``start``, ``goal`` and
     ``handles`` (the legend entries: this search's own counts first, then the grid's).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    grid : OccupancyGrid
+        The raw map the query ran on.
+    path : Path
+        The query's result.
+    inflated : OccupancyGrid, float or None
+        The inflated grid, or its radius in m, to shade the inflation zone; None: none shown.
+    title : str or None
+        Axes title; default :func:`search_title`.
+    legend : bool
+        Draw the legend right of the axes.
+
+    Returns
+    -------
+    dict
+        The artists by name (see above).
     """
     infl = resolve_inflation(grid, inflated)
     image = draw_grid(ax, grid, infl)
@@ -127,6 +155,23 @@ def plot_search(
 
     The default title names the planner, weight, cost and number of expanded nodes; the legend
     sits right of the map.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        The raw map.
+    path : Path
+        The query's result.
+    inflated : OccupancyGrid, float or None
+        The inflated grid or its radius in m, to shade the inflation zone.
+    ax : matplotlib.axes.Axes or None
+        Draw there instead of on a new figure.
+    title : str or None
+        Title; default :func:`search_title`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     if ax is not None:
         draw_search(ax, grid, path, inflated, title)
@@ -149,6 +194,26 @@ def plot_compare(
 
     Each panel is a subfigure with its own legend below it (its explored count and path length);
     what all panels share (start, goal, cell colours) is in one legend at the bottom.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        The raw map all queries ran on.
+    paths : sequence of Path
+        At least one.
+    labels : sequence of str or None
+        Panel titles, one per path; default :func:`search_title` of each.
+    inflated : OccupancyGrid, float or None
+        The inflated grid or its radius in m.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ConfigError
+        If ``paths`` is empty or ``labels`` has another length.
     """
     paths = list(paths)
     if not paths:
@@ -184,6 +249,15 @@ def plot_movingai(rows: Sequence[dict]) -> Figure:
     """MovingAI benchmark figure: expanded nodes against optimal length, one colour per planner.
 
     ``rows`` are the benchmark's per-query dicts with ``planner``, ``optimal``, ``expanded``.
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        ``optimal`` is the optimal path length (cells), ``expanded`` a node count.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     fig = new_figure(figsize=(6.5, 4.5))
     ax = fig.add_subplot()
@@ -202,7 +276,17 @@ def plot_movingai(rows: Sequence[dict]) -> Figure:
 
 def plot_barn(totals: dict) -> Figure:
     """BARN summary: time per world (bars coloured by outcome, t_opt and 2 t_opt marked) above
-    the score per world. ``totals`` is what the BARN benchmark returns."""
+    the score per world. ``totals`` is what the BARN benchmark returns.
+
+    Parameters
+    ----------
+    totals : dict
+        The BARN benchmark's result (per-world times in s, outcomes and scores).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     per = totals["per_world"]
     x = list(range(len(per)))
     colors = [OUTCOME_COLORS.get(r["outcome"], "k") for r in per]

@@ -61,7 +61,29 @@ def _latest_path(trace: Trace, step: int) -> np.ndarray | None:
 
 
 def footprint_polygon(trace: Trace, pose: np.ndarray) -> np.ndarray:
-    """(V, 2) outline of the robot footprint at ``pose`` (circle, or rectangle if robot_rect)."""
+    """(V, 2) outline of the robot footprint at ``pose`` (circle, or rectangle if robot_rect).
+
+    Parameters
+    ----------
+    trace : Trace
+        Supplies ``robot_rect`` (length, width) or ``robot_radius``, in m.
+    pose : numpy.ndarray
+        (x, y, yaw) in m and rad.
+
+    Returns
+    -------
+    numpy.ndarray
+        Vertices in m, counter-clockwise.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from groundnav.sim.trace import Outcome
+    >>> tr = Trace("demo", Outcome.REACHED, "", 0.1, (0.0, 0.0, 0.0), (2.0, 1.0), 0.2, 0.3,
+    ...            robot_rect=(0.4, 0.2))
+    >>> footprint_polygon(tr, np.array([1.0, 2.0, 0.0])).round(3).tolist()
+    [[1.2, 2.1], [0.8, 2.1], [0.8, 1.9], [1.2, 1.9]]
+    """
     x, y, yaw = (float(v) for v in pose[:3])
     if trace.robot_rect is not None:
         length, width = trace.robot_rect
@@ -82,7 +104,20 @@ def footprint_polygon(trace: Trace, pose: np.ndarray) -> np.ndarray:
 
 
 def heading_arrow(trace: Trace, pose: np.ndarray) -> np.ndarray:
-    """(7, 2) outline of an arrow from the robot centre along its heading."""
+    """(7, 2) outline of an arrow from the robot centre along its heading.
+
+    Parameters
+    ----------
+    trace : Trace
+        Supplies the robot size (m) that scales the arrow.
+    pose : numpy.ndarray
+        (x, y, yaw) in m and rad.
+
+    Returns
+    -------
+    numpy.ndarray
+        Vertices in m.
+    """
     x, y, yaw = (float(v) for v in pose[:3])
     size = trace.robot_rect[0] / 2 if trace.robot_rect is not None else trace.robot_radius
     size = max(size, 0.1)
@@ -100,7 +135,25 @@ def _circle(center: Sequence[float], radius: float) -> np.ndarray:
 
 
 def run_bounds(trace: Trace) -> tuple[float, float, float, float]:
-    """(xmin, xmax, ymin, ymax) to show a run: the grid extent, else all drawn points padded."""
+    """(xmin, xmax, ymin, ymax) to show a run: the grid extent, else all drawn points padded.
+
+    Parameters
+    ----------
+    trace : Trace
+        The run.
+
+    Returns
+    -------
+    tuple of float
+        Bounds in m.
+
+    Examples
+    --------
+    >>> from groundnav.sim.trace import Outcome
+    >>> tr = Trace("demo", Outcome.REACHED, "", 0.1, (0.0, 0.0, 0.0), (2.0, 1.0), 0.2, 0.3)
+    >>> run_bounds(tr)  # start and goal padded by 1 m
+    (-1.0, 3.0, -1.0, 2.0)
+    """
     if isinstance(trace.grid, OccupancyGrid):
         kx0, kx1, ky0, ky1 = known_extent(trace.grid)
         xy = np.asarray(trace.poses, dtype=float).reshape(-1, 3)[:, :2]
@@ -290,10 +343,17 @@ class RunArtists:
 
     @property
     def last_step(self) -> int:
+        """The run's final step index."""
         return max(len(self.poses) - 1, 0)
 
     def update(self, step: int | None = None) -> None:
-        """Show the state at ``step`` (default: the final step)."""
+        """Show the state at ``step`` (default: the final step).
+
+        Parameters
+        ----------
+        step : int or None
+            Step index (clipped to the run); None: the final step.
+        """
         trace = self.trace
         k = self.last_step if step is None else int(np.clip(step, 0, self.last_step))
         if self.unknown is not None:
@@ -367,6 +427,23 @@ def draw_run(
     cost if ``show_samples``); the sensor range; the robot footprint with a heading arrow; the
     driven trace; the goal with its tolerance circle. With ``legend`` the legend (entries for
     what this step shows) goes right of the axes. Returns the :class:`RunArtists`.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    trace : Trace
+        The run.
+    step : int or None
+        Step to show; None: the final one.
+    show_samples : bool
+        Draw every sampled DWA trajectory coloured by cost (when the trace recorded them).
+    legend : bool
+        Draw the legend right of the axes.
+
+    Returns
+    -------
+    RunArtists
     """
     artists = RunArtists(ax, trace, show_samples=show_samples, legend=False)
     artists.update(step)
@@ -376,7 +453,17 @@ def draw_run(
 
 
 def run_title(trace: Trace, step: int | None = None) -> str:
-    """'name: outcome at t = X s (reason)' or, for a step, 'name: t = X s'."""
+    """'name: outcome at t = X s (reason)' or, for a step, 'name: t = X s'.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from groundnav.sim.trace import Outcome
+    >>> tr = Trace("demo", Outcome.REACHED, "goal reached", 0.1, (0.0, 0.0, 0.0), (2.0, 1.0),
+    ...            0.2, 0.3, times=np.array([0.0, 0.1, 0.2]))
+    >>> run_title(tr), run_title(tr, step=1)
+    ('demo: reached at t = 0.2 s (goal reached)', 'demo: t = 0.1 s')
+    """
     times = np.asarray(trace.times, dtype=float)
     if step is not None:
         t = float(_at(times, step)) if len(times) else 0.0
@@ -387,7 +474,17 @@ def run_title(trace: Trace, step: int | None = None) -> str:
 
 
 def plot_run(trace: Trace) -> Figure:
-    """A run's final state (map panel) plus speed and yaw rate over time; title with the outcome."""
+    """A run's final state (map panel) plus speed and yaw rate over time; title with the outcome.
+
+    Parameters
+    ----------
+    trace : Trace
+        The run (speeds in m/s, yaw rates in rad/s).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = new_figure(figsize=(10.0, 5.5))
     grid = fig.add_gridspec(2, 2, width_ratios=(1.6, 1.0))
     ax_map = fig.add_subplot(grid[:, 0])
@@ -434,6 +531,24 @@ def plot_trajectories(
     Up to :data:`MAX_LISTED_RUNS` runs each get a colour and a legend line (label, outcome,
     time); more are coloured along a colour bar in run order, with one legend entry per outcome
     (final positions: o reached, x otherwise), so a 100-run sweep stays readable.
+
+    Parameters
+    ----------
+    traces : sequence of Trace
+        At least one; the first one's map is drawn.
+    labels : sequence of str or None
+        One per trace; default the traces' names.
+    ax : matplotlib.axes.Axes or None
+        Draw there instead of on a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ConfigError
+        If ``traces`` is empty or ``labels`` has another length.
     """
     traces = list(traces)
     if not traces:
@@ -525,6 +640,24 @@ def plot_panels(
     All panels share one view (the union of the runs' bounds), so they compare at one scale;
     axis labels and ticks are on the outer panels, one legend below the grid. Numbers in the
     titles are shortened (see :func:`groundnav.viz.labels.short_numbers`).
+
+    Parameters
+    ----------
+    traces : sequence of Trace
+        At least one.
+    titles : sequence of str or None
+        One per trace; default the traces' names.
+    ncols : int or None
+        Panels per row; default about the square root of the number of runs.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ConfigError
+        If ``traces`` is empty, ``titles`` has another length or ``ncols`` is not >= 1.
     """
     traces = list(traces)
     if not traces:
