@@ -6,7 +6,16 @@ import reprlib
 
 
 class GroundnavError(Exception):
-    """Base class of every error groundnav raises on purpose."""
+    """Base class of every error groundnav raises on purpose.
+
+    Catch it to handle any user-caused failure; the message is one line naming the field, the
+    value and what is valid.
+
+    Examples
+    --------
+    >>> issubclass(StartOccupied, PlanningError), issubclass(PlanningError, GroundnavError)
+    (True, True)
+    """
 
 
 class MapError(GroundnavError):
@@ -14,7 +23,10 @@ class MapError(GroundnavError):
 
 
 class ConfigError(GroundnavError, ValueError):
-    """A parameter or scenario value is invalid (NaN, negative, out of range, unknown key)."""
+    """A parameter or scenario value is invalid (NaN, negative, out of range, unknown key).
+
+    Also a ``ValueError``, so code that catches ``ValueError`` for bad arguments keeps working.
+    """
 
 
 class PlanningError(GroundnavError):
@@ -44,6 +56,24 @@ def short_repr(value: object, limit: int = 80) -> str:
     alias bomb expands to billions of elements) cannot make the message itself slow or long:
     containers are summarised by :class:`reprlib.Repr` (a few items per level, a few levels),
     and a long result keeps its head and tail around ``...``.
+
+    Parameters
+    ----------
+    value : object
+        What to show.
+    limit : int
+        Most characters returned.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> short_repr("x" * 100, 20)
+    "'xxxxxxxx...xxxxxxx'"
+    >>> short_repr([1] * 100)
+    '[1, 1, 1, 1, 1, 1, ...]'
     """
     text = _REPR.repr(value)
     text = text.replace("\n", "\\n").replace("\r", "\\r")

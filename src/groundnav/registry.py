@@ -51,6 +51,17 @@ class Registry:
         The entry-point group installed packages register into (None: code only).
     builtins : dict of str to str, optional
         Built-in names mapped to ``"module:attribute"`` references of their factories.
+
+    Examples
+    --------
+    >>> reg = Registry("demo.type", None, {"sqrt": "math:sqrt"})
+    >>> reg.register("double", lambda x: 2 * x)
+    >>> reg.names(), reg.make("sqrt", 9.0), reg.make("double", 3)
+    (['double', 'sqrt'], 3.0, 6)
+    >>> reg.get("cube")
+    Traceback (most recent call last):
+    ...
+    groundnav.errors.ConfigError: demo.type must be one of ['double', 'sqrt'], got 'cube'
     """
 
     def __init__(self, kind: str, group: str | None = None,
@@ -128,7 +139,13 @@ class Registry:
         return entry
 
     def make(self, name: str, *args: Any, **kwargs: Any) -> Any:
-        """Build the part: ``get(name)(*args, **kwargs)``."""
+        """Build the part: ``get(name)(*args, **kwargs)``.
+
+        Raises
+        ------
+        ConfigError
+            As :meth:`get`; the factory itself may raise for bad settings.
+        """
         return self.get(name)(*args, **kwargs)
 
 

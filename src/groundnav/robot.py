@@ -149,6 +149,27 @@ class RobotModel:
         """Vectorised ``step``: poses (..., 3) and twists (..., 2) broadcast; returns (..., 3).
 
         Yaw is not wrapped, so repeated steps stay continuous.
+
+        Parameters
+        ----------
+        poses : numpy.ndarray
+            (..., 3) poses (m, m, rad).
+        twists : numpy.ndarray
+            (..., 2) commands (m/s, rad/s).
+        dt : float
+            Time step (s); not checked here (the hot path), :meth:`step` checks it.
+
+        Returns
+        -------
+        numpy.ndarray
+            (..., 3) poses after ``dt``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> RobotModel().step_array(np.zeros((2, 3)), np.array([[1.0, 0.0], [0.0, 1.0]]), 0.5)
+        array([[0.5, 0. , 0. ],
+               [0. , 0. , 0.5]])
         """
         p = np.asarray(poses, dtype=float)
         u = np.asarray(twists, dtype=float)
