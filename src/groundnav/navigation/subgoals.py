@@ -38,8 +38,10 @@ class SubgoalManager:
     path : numpy.ndarray
         (N, 2) global path in m (may be empty: the goal alone).
 
-    Attributes ``reached``, ``skipped`` and ``passed`` count sub-goals reached, skipped
-    (blocked or by recovery) and pruned as passed.
+    Attributes
+    ----------
+    reached, skipped, passed : int
+        Sub-goals reached, skipped (blocked or by recovery) and pruned as passed.
 
     Raises
     ------

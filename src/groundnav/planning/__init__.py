@@ -46,7 +46,9 @@ class GlobalPlanner(Protocol):
     ``GoalOccupied``, ``OutOfBounds``, ``NoPathFound``) naming the point and why.
     """
 
-    def plan(self, grid: OccupancyGrid, start: Any, goal: Any) -> Path: ...
+    def plan(self, grid: OccupancyGrid, start: Any, goal: Any) -> Path:
+        """Path on ``grid`` from world point ``start`` (x, y) to ``goal`` (x, y), in m."""
+        ...
 
 
 #: The grid planners ``plan(..., planner=NAME)`` configures from keyword options.
