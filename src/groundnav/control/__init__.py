@@ -65,7 +65,9 @@ class LocalPlanner(Protocol):
     rest of the global path ((N, 2) metres) or None.
     """
 
-    def reset(self) -> None: ...
+    def reset(self) -> None:
+        """Forget whatever the controller remembers between calls (called before each run)."""
+        ...
 
     def command(
         self,
@@ -74,7 +76,10 @@ class LocalPlanner(Protocol):
         goal: tuple[float, float] | np.ndarray,
         obstacles: Any,
         path: np.ndarray | None = None,
-    ) -> Twist | tuple[Twist, Any]: ...
+    ) -> Twist | tuple[Twist, Any]:
+        """The velocity command (m/s, rad/s) for the next control period, optionally with an
+        evaluation to record; see the class docstring for the arguments."""
+        ...
 
 
 def register_controller(name: str, factory: Callable[..., LocalPlanner], *,

@@ -95,13 +95,21 @@ class Critic(Protocol):
     hard: bool
     relaxable: bool
 
-    def prepare(self, context: CriticContext) -> None: ...
+    def prepare(self, context: CriticContext) -> None:
+        """Read this control step's context before scoring (state, goal, samples, ...)."""
+        ...
 
-    def score(self, trajectories: np.ndarray) -> np.ndarray: ...
+    def score(self, trajectories: np.ndarray) -> np.ndarray:
+        """(K,) costs of (K, T, 3) trajectories: lower is better, ``inf`` inadmissible."""
+        ...
 
-    def debrief(self, chosen: Twist) -> None: ...
+    def debrief(self, chosen: Twist) -> None:
+        """Learn from the command the planner chose (memory for the next step)."""
+        ...
 
-    def reset(self) -> None: ...
+    def reset(self) -> None:
+        """Forget the memory (a new run, or a relaxation when nothing is feasible)."""
+        ...
 
 
 @runtime_checkable
@@ -113,7 +121,9 @@ class Selector(Protocol):
 
     def select(
         self, context: CriticContext, cost: np.ndarray, chosen: int
-    ) -> tuple[int, str] | None: ...
+    ) -> tuple[int, str] | None:
+        """The sample to take instead of ``chosen`` and why, or None to keep it."""
+        ...
 
 
 class BaseCritic:
