@@ -23,12 +23,33 @@ def test_plan_json_shape_and_endpoints() -> None:
     r = invoke("plan", "two-walls", "--json")
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)
-    assert set(d) == {"planner", "weight", "cost", "expanded", "points"}
+    assert set(d) == {"planner", "weight", "cost", "length", "expanded", "points"}
     pts = np.asarray(d["points"])
     np.testing.assert_allclose(pts[0], [-5, -5])
     np.testing.assert_allclose(pts[-1], [50, 50])
     steps = np.hypot(*np.diff(pts[1:-1], axis=0).T)
     assert np.all((np.isclose(steps, 2.0)) | np.isclose(steps, 2.0 * math.sqrt(2)))
+
+
+def test_plan_json_length_is_the_polyline_of_the_printed_points() -> None:
+    # two-walls' start (-5, -5) lies 1.414 m from its cell centre (-4, -4) on the 2 m grid, so
+    # the search cost (between cell centres) and the length of the printed points differ.
+    d = json.loads(invoke("plan", "two-walls", "--json").stdout)
+    pts = np.asarray(d["points"])
+    assert d["length"] == pytest.approx(float(np.hypot(*np.diff(pts, axis=0).T).sum()), abs=1e-5)
+    assert d["length"] - d["cost"] == pytest.approx(math.sqrt(2), abs=1e-5)
+    text = invoke("plan", "two-walls").stdout
+    assert f"cost {d['cost']:.4f} m" in text and f"length {d['length']:.4f} m" in text
+
+
+def test_compare_reports_the_shared_preparation_apart(tmp_path: Path) -> None:
+    r = invoke("plan", "two-walls", "--compare", "dijkstra", "astar:1", "--json")
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert set(d) == {"prep_ms", "planners"} and d["prep_ms"] >= 0
+    assert [p["planner"] for p in d["planners"]] == ["dijkstra", "astar w=1"]
+    assert d["planners"][0]["cost"] == pytest.approx(d["planners"][1]["cost"])
+    assert "shared preparation" in invoke("plan", "two-walls", "--compare", "astar:1").stdout
 
 
 def test_plan_weights_order_costs() -> None:

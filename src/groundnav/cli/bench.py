@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path as FsPath
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
@@ -13,7 +13,10 @@ from groundnav.cli.common import (
     JsonOpt,
     Scheduler,
     Workers,
+    check_input_path,
+    check_output_path,
     clean_errors,
+    error_line,
     interrupted,
     parse_planner_spec,
     print_table,
@@ -21,6 +24,9 @@ from groundnav.cli.common import (
 )
 from groundnav.errors import ConfigError
 from groundnav.registry import OBJECTIVES
+
+if TYPE_CHECKING:
+    from groundnav.experiments.barn import BarnResult
 from groundnav.robot import SHAPES
 
 app = typer.Typer(help="Benchmarks on public data (MovingAI grids, BARN worlds).",
@@ -55,7 +61,10 @@ def movingai(
 
     if sample is not None and sample < 1:
         raise ConfigError(f"--sample must be an integer >= 1, got {sample}")
+    for p in paths:
+        check_input_path("PATHS", p)
     specs = [parse_planner_spec(p) for p in planner] if planner else list(DEFAULT_PLANNERS)
+    check_output_path("--out", out, "folder")
     with progress_bar("bench movingai", not as_json) as cb:
         res = bench_movingai(paths, specs, sample, out, cb)
     if as_json:
@@ -99,7 +108,9 @@ def barn(
     out: Annotated[FsPath, typer.Option(help="Output folder.")] = BARN_OUT,
     as_json: JsonOpt = False,
 ) -> None:
-    """Run the BARN worlds (unknown cylinders, range sensor) and report success and score."""
+    """Run the BARN worlds (unknown cylinders, range sensor) and report success and score.
+
+    Exits 1 when some worlds' runs failed (outcome ``error``), after writing everything."""
     from groundnav.experiments.barn import bench_barn
     from groundnav.scenarios import parse_assignment
 
@@ -108,13 +119,25 @@ def barn(
     if objective not in OBJECTIVES:
         raise ConfigError(f"--objective must be one of {OBJECTIVES.names()}, got {objective!r}")
     over = dict(parse_assignment(s) for s in (set_ or []))
+    check_input_path("--data", data)
+    check_output_path("--out", out, "folder")
     with progress_bar("bench barn", not as_json) as cb:
         res = bench_barn(worlds, data, robot, sensor_range, workers, executor, scheduler,
                          out, objective, over, cb,
                          note=lambda msg: typer.echo(msg, err=True))
     if as_json:
         typer.echo(json.dumps(res.as_dict(), default=str))
-        return
+    else:
+        _print_barn(res, robot, objective, out)
+    if not res.completed:
+        interrupted(res.worlds, -1, out)
+    if res.errors:
+        error_line(f"{res.errors} of {res.worlds} worlds failed (outcome 'error'; see the "
+                   f"reason column of {out}/barn.csv)")
+        raise typer.Exit(1)
+
+
+def _print_barn(res: BarnResult, robot: str, objective: str, out: FsPath) -> None:
     typer.echo(
         f"BARN ({robot}, {objective}): {res.successes}/{res.worlds} reached "
         f"({100 * res.success_rate:.1f} %), {res.collisions} collisions, "
@@ -125,5 +148,3 @@ def barn(
         print_table(cols, [{**r.as_dict(), "time": f"{r.time:.1f}"}
                            for r in res.failed], title="failed")
     typer.echo(f"wrote {out}/barn.csv")
-    if not res.completed:
-        interrupted(res.worlds, -1, out)

@@ -10,7 +10,9 @@ from __future__ import annotations
 import contextlib
 import functools
 import math
+import os
 import re
+import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path as FsPath
 from typing import Annotated, Any, TypeVar
@@ -25,12 +27,13 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 # --------------------------------------------------------------------------- errors
 def error_line(message: str) -> None:
-    """Print ``error: message`` on stderr."""
-    typer.echo(f"error: {message}", err=True)
+    """Print ``error: message`` on stderr as one line (a multi-line message is joined)."""
+    typer.echo(f"error: {' '.join(str(message).split())}", err=True)
 
 
 def clean_errors(fn: F) -> F:
-    """Report groundnav errors (and out-of-memory) as one line + exit code 2."""
+    """Report groundnav errors, out-of-memory and file system errors as one line + exit code 2,
+    Ctrl-C as one line + exit code 130."""
 
     @functools.wraps(fn)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
@@ -41,6 +44,13 @@ def clean_errors(fn: F) -> F:
             raise typer.Exit(2) from None
         except MemoryError:
             error_line("out of memory: the map or the sweep is too large for this machine")
+            raise typer.Exit(2) from None
+        except KeyboardInterrupt:
+            error_line("interrupted")
+            raise typer.Exit(130) from None
+        except OSError as exc:  # a file system refusal the checks before the work could not see
+            where = f" {shown_path(exc.filename)}" if exc.filename else ""
+            error_line(f"cannot read or write{where}: {exc.strerror or exc}")
             raise typer.Exit(2) from None
 
     return wrapper  # type: ignore[return-value]
@@ -125,18 +135,108 @@ def check_positive(name: str, value: float | None) -> None:
 PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff",
                  ".webp")
 ANIMATION_SUFFIXES = (".gif", ".mp4")
+TRACE_SUFFIXES = (".npz",)
+#: The suffixes each kind of output file may have (``folder`` outputs have none).
+OUTPUT_SUFFIXES = {"plot": PLOT_SUFFIXES, "animation": ANIMATION_SUFFIXES,
+                   "trace": TRACE_SUFFIXES}
+#: The longest file or folder name (bytes) common file systems (ext4, APFS, NTFS) accept.
+MAX_NAME_BYTES = 255
+
+
+def shown_path(path: Any, limit: int = 120) -> str:
+    """``repr`` of a path for an error line, its middle elided beyond ``limit`` characters."""
+    text = str(path)
+    if len(text) > limit:
+        text = f"{text[: limit // 2]}...{text[-limit // 2:]}"
+    return repr(text)
+
+
+def check_path_names(option: str, path: FsPath) -> None:
+    """Refuse a path with a file or folder name over :data:`MAX_NAME_BYTES` bytes (the OS would
+    raise ``OSError: File name too long`` from the first ``stat``)."""
+    for part in path.parts:
+        n = len(os.fsencode(part))
+        if n > MAX_NAME_BYTES:
+            raise ConfigError(f"{option} {shown_path(path)}: a name in the path is {n} bytes "
+                              f"long; the limit is {MAX_NAME_BYTES} bytes")
+
+
+def _existing_ancestor(option: str, folder: FsPath, what: str) -> FsPath:
+    """The nearest folder of ``folder`` (itself included) that exists; ConfigError when that
+    is a file."""
+    here = folder
+    while not here.exists() and here != here.parent:
+        here = here.parent
+    if here.exists() and not here.is_dir():
+        raise ConfigError(f"{option} {what}: {shown_path(here)} is a file, not a folder")
+    return here
+
+
+def _probe_folder(option: str, folder: FsPath, what: str) -> None:
+    """Raise ConfigError unless a file can be created in the existing ``folder``."""
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        raise ConfigError(f"{option} {what}: cannot write in {shown_path(folder)} "
+                          f"({exc.strerror or exc})") from None
+
+
+def check_output_path(option: str, path: FsPath | str | None, kind: str) -> FsPath | None:
+    """Check an output path before any work starts, creating its folder; returns it as a Path.
+
+    ``kind`` is ``plot``, ``animation``, ``trace`` (a file whose suffix must be one of
+    :data:`OUTPUT_SUFFIXES`; its missing parent folders are created) or ``folder`` (left for the
+    work to create, but its nearest existing ancestor must be a writable folder: an existing
+    file is refused). Every name must fit the file system and the place must be writable: a
+    temporary file is created and removed there, and a file is opened for appending (an
+    existing file is left unchanged) or created and removed. Raises ConfigError naming
+    ``option`` and the path.
+    """
+    if path is None:
+        return None
+    p = FsPath(path)
+    check_path_names(option, p)
+    if kind == "folder":
+        _probe_folder(option, _existing_ancestor(option, p, shown_path(p)), shown_path(p))
+        return p
+    valid = OUTPUT_SUFFIXES[kind]
+    if p.suffix.lower() not in valid:
+        raise ConfigError(f"{option} {shown_path(p)}: the suffix must be one of "
+                          f"{', '.join(valid)}")
+    if p.is_dir():
+        raise ConfigError(f"{option} {shown_path(p)} is a folder; give a file name")
+    _probe_folder(option, _existing_ancestor(option, p.parent, shown_path(p)), shown_path(p))
+    try:
+        p.parent.mkdir(parents=True, exist_ok=True)
+        existed = p.exists()
+        with open(p, "ab" if existed else "xb"):
+            pass
+        if not existed:
+            p.unlink()
+    except OSError as exc:
+        raise ConfigError(f"{option} {shown_path(p)}: cannot write this file "
+                          f"({exc.strerror or exc})") from None
+    return p
+
+
+def check_input_path(option: str, path: FsPath | str | None) -> None:
+    """Refuse an input path whose names cannot exist (too long) before a loader stats it."""
+    if path is not None:
+        check_path_names(option, FsPath(path))
+
+
+def check_scenario_arg(name: str) -> None:
+    """A scenario argument that is a path must have names the file system can hold."""
+    check_input_path("SCENARIO", name)
 
 
 def check_outputs(plot: FsPath | None = None, animate: FsPath | None = None,
                   trace: FsPath | None = None) -> None:
     """Refuse unusable output paths before any work is done (not after a long run)."""
-    for name, path, valid in (("--plot", plot, PLOT_SUFFIXES),
-                              ("--animate", animate, ANIMATION_SUFFIXES),
-                              ("--save-trace", trace, (".npz",))):
-        if path is not None and path.suffix.lower() not in valid:
-            raise ConfigError(
-                f"{name} {str(path)!r}: the suffix must be one of {', '.join(valid)}"
-            )
+    check_output_path("--plot", plot, "plot")
+    check_output_path("--animate", animate, "animation")
+    check_output_path("--save-trace", trace, "trace")
     if animate is not None and animate.suffix.lower() == ".mp4":
         import importlib.util
 

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from groundnav.cli.common import clean_errors
+from groundnav.cli.common import check_output_path, check_outputs, clean_errors
 
 #: Where the demo writes when ``--out`` is not given (git-ignored in a checkout).
 DEFAULT_OUT = FsPath("groundnav-demo")
@@ -21,9 +21,23 @@ def demo(
         bool, typer.Option("--mp4/--gif", help="Write the navigation animation as MP4.")
     ] = False,
 ) -> None:
-    """Run the three classic exercises and write their figures, animations and index.md."""
+    """Run the three classic exercises and write their figures, animations and index.md.
+
+    Prints one line per step of each part (``[part/parts] title: what it is doing``) and the
+    part's time when it is done."""
     from groundnav.experiments.demo import run_demo
 
+    check_output_path("--out", out, "folder")
+    if video:
+        check_outputs(animate=out / "check.mp4")
     t0 = time.perf_counter()
-    index = run_demo(out, mp4=video, log=lambda m: typer.echo(m))
+    started: dict[int, float] = {}
+
+    def progress(part: int, parts: int, title: str, doing: str) -> None:
+        now = time.perf_counter()
+        begun = started.setdefault(part, now)
+        what = doing or f"done in {now - begun:.1f} s"
+        typer.echo(f"[{part}/{parts}] {title}: {what}")
+
+    index = run_demo(out, mp4=video, progress=progress)
     typer.echo(f"wrote {index} ({time.perf_counter() - t0:.1f} s)")

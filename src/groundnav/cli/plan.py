@@ -12,6 +12,7 @@ import typer
 
 from groundnav.cli.common import (
     check_finite,
+    check_input_path,
     check_outputs,
     check_planner,
     check_positive,
@@ -144,7 +145,9 @@ def plan(
 ) -> None:
     """Plan a global path on a grid (Dijkstra, A*, weighted A*)."""
     check_outputs(plot, animate)
+    check_input_path("--map", map_file)
     scenario_name, specs = split_positionals(list(args or []))
+    check_input_path("SCENARIO", scenario_name)
     if specs and not compare:
         raise ConfigError(
             f"planner specs {specs} given without --compare; use --planner/--weight for one "
@@ -201,11 +204,16 @@ def plan(
 def _print_comparison(result: PlanResult, as_json: bool) -> None:
     rows = result.rows()
     if as_json:
-        typer.echo(json.dumps([r | {"points": p.as_dict()["points"]}
-                               for r, p in zip(rows, result.paths, strict=True)]))
+        typer.echo(json.dumps({
+            "prep_ms": round(result.prep_ms, 3),
+            "planners": [r | {"points": p.as_dict()["points"]}
+                         for r, p in zip(rows, result.paths, strict=True)],
+        }))
         return
-    cols = ["planner", "weight", "cost", "expanded", "time_ms"]
+    cols = ["planner", "weight", "cost", "length", "expanded", "time_ms"]
     print_table(cols, [{c: fmt_number(r.get(c)) for c in cols} for r in rows])
+    typer.echo(f"shared preparation (distance field, inflation, search grid; built once before "
+               f"the timed queries): {result.prep_ms:.2f} ms")
 
 
 def _print_plan(result: PlanResult, as_json: bool, print_path: bool) -> None:
@@ -213,14 +221,19 @@ def _print_plan(result: PlanResult, as_json: bool, print_path: bool) -> None:
     if as_json or print_path:
         for line in path.notes:  # stdout carries the data: notes go to stderr
             typer.echo(f"note: {line}", err=True)
+    length = result.rows()[0]["length"]
     if as_json:
-        typer.echo(json.dumps(path.as_dict()))
+        d = path.as_dict()
+        typer.echo(json.dumps({k: d[k] for k in ("planner", "weight", "cost")}
+                              | {"length": length, "expanded": d["expanded"],
+                                 "points": d["points"]}))
     elif print_path:
         for x, y in path.points:
             typer.echo(f"{x:.6g} {y:.6g}")
     else:
         typer.echo(
-            f"{path.planner} (weight {path.weight:g}): cost {path.cost:.4f} m, "
+            f"{path.planner} (weight {path.weight:g}): cost {path.cost:.4f} m (grid, between "
+            f"cell centres), length {length:.4f} m (the points), "
             f"{path.expanded} cells expanded, {len(path.points)} points, "
             f"{result.times_ms[0]:.2f} ms"
         )

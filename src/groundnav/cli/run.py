@@ -8,7 +8,15 @@ from typing import Annotated, Any
 
 import typer
 
-from groundnav.cli.common import check_finite, check_outputs, clean_errors, note, parse_xy
+from groundnav.cli.common import (
+    check_finite,
+    check_outputs,
+    check_scenario_arg,
+    clean_errors,
+    error_line,
+    note,
+    parse_xy,
+)
 
 
 def run_overrides(
@@ -82,10 +90,15 @@ def run(
     save_trace: Annotated[FsPath | None, typer.Option(help="Save the trace (.npz).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the run summary as JSON.")] = False,
 ) -> None:
-    """Run a navigation scenario (DWA, optionally following a global path)."""
+    """Run a navigation scenario (DWA, optionally following a global path).
+
+    Exits 0 when the run ends (reached, collision, timeout or stuck: the summary says which) and
+    2 when there is no path to the goal (after printing the summary and writing the files).
+    """
     from groundnav.scenarios import get_scenario
 
     check_outputs(plot, animate, save_trace)
+    check_scenario_arg(scenario)
     sc = get_scenario(scenario)
     over = run_overrides(set_, start, goal, follow_global, waypoint_stride, subgoal_mode,
                          lookahead)
@@ -128,3 +141,7 @@ def run(
 
         animate_run(trace, animate, show_samples=show_samples)
         note(f"wrote {animate}", as_json)
+    if summary["outcome"] == "no_path":
+        reason = " ".join(str(summary.get("reason") or "").split()) or "no path to the goal"
+        error_line(reason if reason.startswith("no path") else f"no path: {reason}")
+        raise typer.Exit(2)

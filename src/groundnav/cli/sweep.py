@@ -13,7 +13,10 @@ from groundnav.cli.common import (
     JsonOpt,
     Scheduler,
     Workers,
+    check_output_path,
+    check_scenario_arg,
     clean_errors,
+    error_line,
     interrupted,
     print_table,
     progress_bar,
@@ -50,17 +53,30 @@ def sweep(
     ] = False,
     as_json: JsonOpt = False,
 ) -> None:
-    """Run a scenario over a grid of parameter values; write tables and figures."""
-    from groundnav.experiments.sweep import all_dwa_sweep, plan_sweep, run_sweep
+    """Run a scenario over a grid of parameter values; write tables and figures.
+
+    Exits 0 when every run ended, 1 when some runs failed (error rows, after writing
+    everything), 2 on bad input (before any run) and 130 on Ctrl-C (what is done is kept).
+    """
+    from groundnav.experiments.executors import check_executor
+    from groundnav.experiments.sweep import (
+        all_dwa_sweep,
+        default_out_dir,
+        failed_runs,
+        plan_sweep,
+        run_sweep,
+    )
     from groundnav.experiments.values import parse_values
     from groundnav.scenarios import get_scenario
 
+    check_scenario_arg(scenario)
     params, raw = list(param or []), list(values or [])
     if all_dwa:
         if params or raw:
             raise ConfigError("--all-dwa chooses the parameters itself; drop --param/--values")
         sc = get_scenario(scenario)
-        folder = out or FsPath(f"sweep-{sc.name}-all-dwa")
+        check_executor(workers, executor, scheduler)
+        folder = check_output_path("--out", out or FsPath(f"sweep-{sc.name}-all-dwa"), "folder")
         with progress_bar(f"sweep {sc.name} (all DWA parameters)", not as_json) as cb:
             index, results = all_dwa_sweep(sc, folder, workers, executor, scheduler, resume, cb)
         if as_json:
@@ -72,6 +88,8 @@ def sweep(
             typer.echo(f"wrote {index}")
         if results and not all(r.completed for r in results.values()):
             interrupted(sum(len(r.rows) for r in results.values()), -1, folder)
+        rows = [row for r in results.values() for row in r.rows]
+        _exit_on_failures(failed_runs(rows), len(rows), folder)
         return
     if not params:
         raise ConfigError("give --param KEY --values V1,V2,... (or --all-dwa)")
@@ -82,8 +100,11 @@ def sweep(
         )
     parsed = [parse_values(v) for v in raw]
     plan_sweep(get_scenario(scenario), params, parsed)
+    check_executor(workers, executor, scheduler)
+    folder = check_output_path("--out", out or default_out_dir(scenario, params), "folder")
     with progress_bar(f"sweep {scenario}", not as_json) as cb:
-        res = run_sweep(scenario, params, parsed, out, workers, executor, scheduler, resume, cb)
+        res = run_sweep(scenario, params, parsed, folder, workers, executor, scheduler, resume,
+                        cb)
     if as_json:
         typer.echo(json.dumps({"out_dir": str(res.out_dir), "completed": res.completed,
                                "rows": res.records()}))
@@ -92,4 +113,13 @@ def sweep(
         skipped = f" ({res.skipped} resumed)" if res.skipped else ""
         typer.echo(f"wrote {res.out_dir}/results.csv{skipped}")
     if not res.completed:
-        interrupted(len(res.rows), len(res.rows), res.out_dir)
+        interrupted(len(res.rows), res.total, res.out_dir)
+    _exit_on_failures(failed_runs(res.rows), len(res.rows), res.out_dir)
+
+
+def _exit_on_failures(failed: int, total: int, out: FsPath) -> None:
+    """Exit 1 with one line on stderr when some runs of a finished sweep failed."""
+    if failed:
+        error_line(f"{failed} of {total} runs failed (outcome 'error'; see the error column "
+                   f"of {out}/results.csv)")
+        raise typer.Exit(1)

@@ -236,6 +236,11 @@ class BarnResult:
         return sum(r.score for r in self.per_world) / self.worlds if self.worlds else 0.0
 
     @property
+    def errors(self) -> int:
+        """Worlds whose run raised (outcome ``error``) instead of ending."""
+        return sum(r.outcome == "error" for r in self.per_world)
+
+    @property
     def failed(self) -> list[BarnWorldResult]:
         return [r for r in self.per_world if not r.success]
 
@@ -276,7 +281,8 @@ def bench_barn(
 ) -> BarnResult:
     """Run the BARN worlds in range that the data holds.
 
-    Arguments and data are checked before ``progress`` is first called; ``note(message)`` is told
+    Arguments, data, overrides and executor options are checked before ``progress`` is first
+    called; ``note(message)`` is told
     which requested worlds the data lacks. ``run_fn`` defaults to the navigator
     (:data:`~groundnav.experiments.execution.DEFAULT_RUN_FN`). Writes ``barn.csv``, ``barn.md``,
     ``barn.png`` (time and score per world) and ``failed/world_<i>.png`` (plot_run) into ``out``.
@@ -284,6 +290,7 @@ def bench_barn(
     worlds give 150/150 reached, 0 collisions, mean score 0.31 (rectangle: 150/150, 0.32).
     """
     from groundnav.experiments.execution import RunResult, Task, drive, execute
+    from groundnav.experiments.executors import check_executor
 
     if not (isinstance(sensor_range, (int, float)) and math.isfinite(sensor_range)
             and sensor_range > 0):
@@ -301,9 +308,13 @@ def bench_barn(
         note(f"note: {word} {int_list(absent)} {verb} not in the data ({held})")
     over = dict(overrides or {})
     run_fn = run_fn or execution.DEFAULT_RUN_FN
-    tasks = [Task(f"{w:04d}", execute,
-                  (run_fn, barn_scenario(w, cylinders[w], robot, sensor_range, objective),
-                   f"{w:04d}", over)) for w in ids]
+    scenarios = {w: barn_scenario(w, cylinders[w], robot, sensor_range, objective) for w in ids}
+    if over:  # the same overrides go to every world: refuse bad ones before any run
+        from groundnav.scenarios.scenario import normalise_override
+
+        scenarios[ids[0]].with_overrides(dict(normalise_override(k, v) for k, v in over.items()))
+    check_executor(workers, executor, scheduler)
+    tasks = [Task(f"{w:04d}", execute, (run_fn, scenarios[w], f"{w:04d}", over)) for w in ids]
     results: dict[int, RunResult] = {}
 
     def on_result(key: str, res: RunResult) -> None:

@@ -4,6 +4,10 @@
 2. dwa-field: the Dynamic Window Approach among point obstacles;
 3. subgoal-12x12: a global path fed to DWA as sub-goals, with obstacles only the sensor finds,
    run with and without following the global path.
+
+The demo has :data:`PARTS` parts; before each step of a part (planning, simulating, writing a
+figure or an animation) it calls ``progress(part, parts, title, doing)``, and
+``progress(part, parts, title, "")`` when the part is done.
 """
 
 from __future__ import annotations
@@ -13,9 +17,27 @@ from pathlib import Path as FsPath
 
 from groundnav.experiments.planning import compare_planners, scenario_problem
 
+#: The demo's parts, in order (what ``progress`` is told as ``title``).
+PARTS = (
+    "two-walls: Dijkstra and A* w=0, 1, 3",
+    "dwa-field: Dynamic Window Approach",
+    "subgoal-12x12: follow_global=true",
+    "subgoal-12x12: follow_global=false",
+)
 
-def run_demo(out: str | FsPath, mp4: bool = False, log: Callable[[str], None] = print) -> FsPath:
-    """Write every figure and animation into ``out``; returns the path of ``index.md``."""
+DemoProgress = Callable[[int, int, str, str], None]
+
+
+def _log_progress(part: int, parts: int, title: str, doing: str) -> None:
+    print(f"[{part}/{parts}] {title}: {doing or 'done'}")
+
+
+def run_demo(out: str | FsPath, mp4: bool = False,
+             progress: DemoProgress = _log_progress) -> FsPath:
+    """Write every figure and animation into ``out``; returns the path of ``index.md``.
+
+    ``progress(part, parts, title, doing)`` is called before each step (see the module doc).
+    """
     from groundnav.navigation.navigator import run
     from groundnav.scenarios import get_scenario
     from groundnav.viz.animate import animate_run, animate_search
@@ -25,15 +47,22 @@ def run_demo(out: str | FsPath, mp4: bool = False, log: Callable[[str], None] = 
     out.mkdir(parents=True, exist_ok=True)
     lines = ["# groundnav demo", ""]
 
-    log("two-walls: Dijkstra, A* w=0, 1, 3")
+    def step(part: int, doing: str) -> None:
+        progress(part, len(PARTS), PARTS[part - 1], doing)
+
+    step(1, "planning with 4 planners")
     specs = [("dijkstra", 0.0), ("astar", 0.0), ("astar", 1.0), ("astar", 3.0)]
     res = compare_planners(scenario_problem(get_scenario("two-walls")), specs)
+    step(1, "writing two-walls-compare.png")
     save_figure(plot_compare(res.grid, res.paths, labels=res.labels, inflated=res.robot_radius),
                 out / "two-walls-compare.png")
+    step(1, "writing two-walls-astar.png")
     save_figure(plot_search(res.grid, res.paths[2], inflated=res.robot_radius),
                 out / "two-walls-astar.png")
+    step(1, "writing the search animation two-walls-astar-search.gif")
     animate_search(res.grid, res.paths[2], out / "two-walls-astar-search.gif",
                    inflated=res.robot_radius)
+    step(1, "")
     lines += [
         "## 1. Grid planning on two-walls",
         "",
@@ -51,10 +80,13 @@ def run_demo(out: str | FsPath, mp4: bool = False, log: Callable[[str], None] = 
     lines += ["", "![A* search](two-walls-astar-search.gif)", "",
               "The animation shows A* popping cells in order, then the path.", ""]
 
-    log("dwa-field: Dynamic Window Approach")
+    step(2, "simulating")
     trace = run(get_scenario("dwa-field"), record_samples=True)
+    step(2, "writing dwa-field.png")
     save_figure(plot_run(trace), out / "dwa-field.png")
+    step(2, f"writing the animation dwa-field.gif ({trace.steps} steps)")
     animate_run(trace, out / "dwa-field.gif", show_samples=True)
+    step(2, "")
     m = trace.metrics
     lines += [
         "## 2. Dynamic Window Approach on dwa-field",
@@ -72,13 +104,16 @@ def run_demo(out: str | FsPath, mp4: bool = False, log: Callable[[str], None] = 
     ext = "mp4" if mp4 else "gif"
     base = get_scenario("subgoal-12x12")
     lines += ["## 3. Global path + DWA with unknown obstacles (subgoal-12x12)", ""]
-    for follow in (True, False):
+    for part, follow in ((3, True), (4, False)):
         tag = "follow" if follow else "nofollow"
-        log(f"subgoal-12x12: follow_global={follow}")
+        step(part, "simulating")
         sc = base.with_overrides({"navigation.follow_global": follow})
         trace = run(sc)
+        step(part, f"writing subgoal-{tag}.png")
         save_figure(plot_run(trace), out / f"subgoal-{tag}.png")
+        step(part, f"writing the animation subgoal-{tag}.{ext} ({trace.steps} steps)")
         animate_run(trace, out / f"subgoal-{tag}.{ext}")
+        step(part, "")
         m = trace.metrics
         what = ("DWA steers to one sub-goal of the global path at a time and the planner replans "
                 "when a sensed obstacle blocks the path" if follow else

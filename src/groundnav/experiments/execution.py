@@ -105,33 +105,36 @@ def drive(
 
     ``executor`` is a name for :func:`~groundnav.experiments.executors.make_executor` or an open
     ``Executor`` (used as it is, left open). At most ``2 x capacity`` tasks are in flight. Returns
-    ``False`` when interrupted (Ctrl-C): pending futures are cancelled and results delivered so
-    far are kept.
+    ``False`` when interrupted (Ctrl-C): pending futures are cancelled, a pool made here is shut
+    down without waiting for its running tasks, and results delivered so far are kept.
     """
     from groundnav.experiments.executors import capacity, make_executor
 
-    with make_executor(workers, executor, scheduler) as ex:
-        limit = 2 * capacity(ex)
-        todo = iter(tasks)
-        pending: set[Future] = set()
-        keys: dict[Future, str] = {}
-        try:
-            while True:
-                while len(pending) < limit:
-                    task = next(todo, None)
-                    if task is None:
-                        break
-                    fut = ex.submit(task.fn, *task.args)
-                    keys[fut] = task.key
-                    pending.add(fut)
-                    if fut.done():
-                        break
-                if not pending:
-                    return True
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in sorted(done, key=lambda f: keys[f]):
-                    on_result(keys.pop(fut), fut.result())
-        except KeyboardInterrupt:
-            for fut in pending:
-                fut.cancel()
-            return False
+    try:
+        with make_executor(workers, executor, scheduler) as ex:
+            limit = 2 * capacity(ex)
+            todo = iter(tasks)
+            pending: set[Future] = set()
+            keys: dict[Future, str] = {}
+            try:
+                while True:
+                    while len(pending) < limit:
+                        task = next(todo, None)
+                        if task is None:
+                            break
+                        fut = ex.submit(task.fn, *task.args)
+                        keys[fut] = task.key
+                        pending.add(fut)
+                        if fut.done():
+                            break
+                    if not pending:
+                        return True
+                    done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                    for fut in sorted(done, key=lambda f: keys[f]):
+                        on_result(keys.pop(fut), fut.result())
+            except KeyboardInterrupt:
+                for fut in pending:
+                    fut.cancel()
+                raise
+    except KeyboardInterrupt:  # make_executor has stopped its own pool without waiting
+        return False

@@ -6,7 +6,8 @@ interface (``submit`` returning futures that work with ``concurrent.futures.wait
 - ``"local"`` with one worker runs each task in the calling process at ``submit`` time (no pool,
   no pickling: tracebacks and debuggers work as usual);
 - ``"local"`` with more workers uses a ``ProcessPoolExecutor`` (default: ``os.cpu_count()``)
-  whose workers run :func:`warm_up` as their initializer;
+  whose workers ignore SIGINT and run :func:`warm_up` as their initializer; on Ctrl-C the pool
+  is stopped without waiting for running tasks (:func:`stop_now` terminates the workers);
 - ``"dask"`` with a scheduler address connects ``dask.distributed.Client(address)``; ``"dask"``
   alone starts a ``LocalCluster`` of single-threaded worker processes and closes it afterwards.
   Every worker runs :func:`warm_up` once (``Client.run``) before tasks are submitted;
@@ -31,6 +32,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import signal
 import time
 import warnings
 from collections.abc import Callable, Iterator
@@ -98,6 +100,54 @@ def _check_workers(workers: int | None) -> None:
         )
 
 
+def check_executor(workers: int | None = None, executor: str | Executor = "local",
+                   scheduler: str | None = None) -> None:
+    """Raise ConfigError for options :func:`make_executor` would refuse, without starting any
+    worker (so callers can check them before drawing a progress bar)."""
+    _check_workers(workers)
+    if isinstance(executor, Executor):
+        if scheduler is not None:
+            raise ConfigError(f"--scheduler {scheduler!r} needs --executor dask")
+        return
+    if executor not in EXECUTORS:
+        raise ConfigError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
+    if scheduler is not None and executor != "dask":
+        raise ConfigError(f"--scheduler {scheduler!r} needs --executor dask")
+    if executor == "dask":
+        import importlib.util
+
+        if importlib.util.find_spec("distributed") is None:
+            raise ConfigError(DASK_MISSING)
+
+
+def _init_worker() -> None:
+    """A pool worker's initializer: ignore Ctrl-C (the parent stops the pool and terminates its
+    workers, so a terminal's SIGINT to the process group prints no worker tracebacks), then
+    :func:`warm_up`."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    warm_up()
+
+
+def stop_now(executor: Executor) -> None:
+    """Stop ``executor`` without waiting for running tasks: cancel what has not started and, for
+    a process pool, terminate its workers (their partial runs are lost; finished results were
+    already handed back)."""
+    if isinstance(executor, ProcessPoolExecutor):
+        processes = list((getattr(executor, "_processes", None) or {}).values())
+        for proc in processes:
+            with contextlib.suppress(Exception):
+                proc.terminate()
+        for proc in processes:
+            with contextlib.suppress(Exception):
+                proc.join(timeout=2.0)
+        # The workers are gone, so this returns at once (the pool sees them broken); waiting
+        # lets its manager thread finish before the interpreter's exit hook runs.
+        executor.shutdown(wait=True, cancel_futures=True)
+        return
+    with contextlib.suppress(Exception):
+        executor.shutdown(wait=False, cancel_futures=True)
+
+
 def capacity(executor: Executor) -> int:
     """How many tasks ``executor`` runs at once (used to keep a bounded number in flight)."""
     slots = getattr(executor, "slots", None)
@@ -151,27 +201,26 @@ def make_executor(
     executor: str | Executor = "local",
     scheduler: str | None = None,
 ) -> Iterator[Executor]:
-    """A context manager yielding a ``concurrent.futures``-style executor (see the module doc)."""
-    _check_workers(workers)
+    """A context manager yielding a ``concurrent.futures``-style executor (see the module doc).
+
+    On ``KeyboardInterrupt`` inside the block the executor is stopped at once (:func:`stop_now`,
+    unless it was passed in open) and the interrupt propagates."""
+    check_executor(workers, executor, scheduler)
     if isinstance(executor, Executor):
-        if scheduler is not None:
-            raise ConfigError(f"--scheduler {scheduler!r} needs --executor dask")
         yield executor
         return
-    if executor not in EXECUTORS:
-        raise ConfigError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
-    if scheduler is not None and executor != "dask":
-        raise ConfigError(f"--scheduler {scheduler!r} needs --executor dask")
     if executor == "local":
         n = workers if workers is not None else (os.cpu_count() or 1)
         if n == 1:
             yield InlineExecutor()
             return
-        pool = ProcessPoolExecutor(max_workers=n, initializer=warm_up)
+        pool = ProcessPoolExecutor(max_workers=n, initializer=_init_worker)
         try:
             yield pool
-        finally:
-            pool.shutdown(wait=True, cancel_futures=True)
+        except BaseException:
+            stop_now(pool)
+            raise
+        pool.shutdown(wait=True, cancel_futures=True)
         return
     try:
         from dask.distributed import Client, LocalCluster

@@ -57,23 +57,18 @@ def bench_movingai(
     Returns ``{"rows": [...per query...], "maps": [...per map and planner...], "total": [...per
     planner...]}``; ``ratio`` is cost / optimal length (1 when both are 0). When ``out`` is given
     writes ``movingai.csv``, ``movingai_summary.csv``, ``movingai.md`` and ``movingai.png``.
-    ``progress(done, total, {"map": ...})`` is called after each query (all planners).
+    ``progress(done, total, {"map": ...})`` is called after each query (all planners); every map
+    and scenario file is read and checked before its first call.
     """
     from groundnav.maps.movingai import load_map, load_scenarios, scenario_pairs
     from groundnav.planning import plan_cells
 
     if not planners:
         raise ConfigError("give at least one planner (dijkstra, astar, astar:W)")
-    jobs = [(mp, scen, _sample(load_scenarios(scen), sample)) for mp, scen in scenario_pairs(paths)]
-    total = sum(len(problems) for _, _, problems in jobs)
-    done = 0
-    if progress is not None:
-        progress(done, total, {})
-    rows: list[dict[str, Any]] = []
-    warmed = False
-    for mp, scen, problems in jobs:
+    jobs = []
+    for mp, scen in scenario_pairs(paths):  # every file is read and checked before progress
+        problems = _sample(load_scenarios(scen), sample)
         grid = load_map(mp)
-        label = _map_label(mp, scen)
         shape = tuple(grid.shape)
         bad = next((q for q in problems if (q.height, q.width) != shape), None)
         if bad is not None:
@@ -81,6 +76,14 @@ def bench_movingai(
                 f"{str(scen)!r} is for a {bad.width} x {bad.height} map but {str(mp)!r} is "
                 f"{shape[1]} x {shape[0]} (width x height); pass the .scen of that map"
             )
+        jobs.append((grid, _map_label(mp, scen), problems))
+    total = sum(len(problems) for _, _, problems in jobs)
+    done = 0
+    if progress is not None:
+        progress(done, total, {})
+    rows: list[dict[str, Any]] = []
+    warmed = False
+    for grid, label, problems in jobs:
         if not warmed and problems:  # compile the search kernel outside the timed queries
             q = problems[0]
             plan_cells(grid, q.start_cell, q.goal_cell)

@@ -3,7 +3,11 @@
 A :class:`PlanProblem` is a grid, two end points and an inflation radius (plus the planner the
 problem's source asks for); :func:`scenario_problem` makes one from a scenario.
 :func:`compare_planners` runs several (planner, weight) specs on the same problem and times each
-query after warming up the compiled kernel, so the times are query times, not compile times.
+query after warming up the compiled kernel, so the times are query times, not compile times. What
+every planner shares (the distance field and the inflated grid, which the grid memoises) is built
+once before the first timed query (with the padded search array, through a start-to-start
+query) and timed on its own (``prep_ms``), so it is not charged to whichever planner is listed
+first.
 """
 
 from __future__ import annotations
@@ -36,7 +40,8 @@ class PlanProblem:
 
 @dataclass
 class PlanResult:
-    """The grid searched (raw and inflated), one Path per planner and the query times."""
+    """The grid searched (raw and inflated), one Path per planner, the query times and the time
+    the shared preparation took (distance field and inflation, ms)."""
 
     grid: OccupancyGrid
     inflated: OccupancyGrid
@@ -44,14 +49,17 @@ class PlanResult:
     labels: list[str]
     times_ms: list[float]
     robot_radius: float
+    prep_ms: float = 0.0
 
     def rows(self) -> list[dict]:
-        """One summary row per planner (for tables and JSON)."""
+        """One summary row per planner (for tables and JSON): ``cost`` is what the search
+        minimises (between cell centres), ``length`` the polyline length of the points."""
         return [
             {
                 "planner": lab,
                 "weight": p.weight,
                 "cost": round(float(p.cost), 6),
+                "length": round(polyline_length(p), 6),
                 "expanded": int(p.expanded),
                 "time_ms": round(t, 3),
             }
@@ -75,15 +83,28 @@ def scenario_problem(scenario: Scenario) -> PlanProblem:
                        gp.weight)
 
 
+def polyline_length(path: Path) -> float:
+    """The length (m) of the path's printed points, start and goal included.
+
+    It differs from ``path.cost`` when the start or goal is not on a cell centre: the cost is
+    the grid cost between the centres of the start and goal cells.
+    """
+    import numpy as np
+
+    pts = np.asarray(path.points, dtype=float).reshape(-1, 2)
+    return float(np.hypot(*np.diff(pts, axis=0).T).sum()) if len(pts) > 1 else 0.0
+
+
 _warm = False
 
 
 def warm_up() -> None:
-    """Load (or compile) the search kernel once so timed queries measure the search only."""
+    """Load (or compile) the search and distance-field kernels once, so timed queries and the
+    timed preparation measure the work, not the first call's compile or cache load."""
     global _warm
     if not _warm:
-        tiny = OccupancyGrid.from_ascii("...\n...\n...")
-        plan(tiny, (0.5, 0.5), (2.5, 2.5))
+        tiny = OccupancyGrid.from_ascii("....\n.#..\n....")
+        plan(tiny, (0.5, 0.5), (3.5, 2.5), robot_radius=0.5)
         _warm = True
 
 
@@ -98,8 +119,17 @@ def compare_planners(
     connectivity: int = 8,
     corner_cutting: bool = False,
 ) -> PlanResult:
-    """Run every (planner, weight) spec on ``problem``, timing each query (ms)."""
+    """Run every (planner, weight) spec on ``problem``, timing each query (ms) after building
+    the shared distance field and inflated grid once (``PlanResult.prep_ms``)."""
     warm_up()
+    t0 = time.perf_counter()
+    problem.grid.distance_field()
+    inflated = problem.grid.inflated(problem.robot_radius)
+    # A start-to-start query builds what the grid keeps for the search (the padded blocked
+    # array) and returns at once; it raises what the real queries would raise.
+    plan(problem.grid, problem.start, problem.start, robot_radius=problem.robot_radius,
+         connectivity=connectivity, corner_cutting=corner_cutting)
+    prep_ms = (time.perf_counter() - t0) * 1e3
     paths, labels, times = [], [], []
     for planner, weight in specs:
         t0 = time.perf_counter()
@@ -109,5 +139,5 @@ def compare_planners(
         times.append((time.perf_counter() - t0) * 1e3)
         paths.append(path)
         labels.append(label(planner, weight))
-    return PlanResult(problem.grid, problem.grid.inflated(problem.robot_radius), paths, labels,
-                      times, problem.robot_radius)
+    return PlanResult(problem.grid, inflated, paths, labels, times, problem.robot_radius,
+                      prep_ms)

@@ -12,8 +12,10 @@ writes into ``out_dir``:
 - ``traces/<key>.npz``: each run's trace (so ``--resume`` can still draw every run);
 - ``grid.png`` (one panel per run, outcome in the title) and ``overlay.png`` (all trajectories).
 
-``results.csv`` is rewritten after every finished run, so Ctrl-C keeps everything done so far and
-``resume=True`` skips the keys already in it. ``--values`` is parsed by
+``results.csv`` is rewritten after every finished run, so Ctrl-C keeps everything done so far
+(the figures are then left for the resumed sweep) and ``resume=True`` skips the keys already in
+it. Every argument (scenario, keys, values, executor options) is checked before ``progress`` is
+first called. ``--values`` is parsed by
 :mod:`~groundnav.experiments.values`, runs go through :mod:`~groundnav.experiments.execution`
 and the files are written by :mod:`~groundnav.experiments.tables`.
 """
@@ -31,6 +33,7 @@ from typing import Any
 from groundnav.errors import ConfigError
 from groundnav.experiments import execution
 from groundnav.experiments.execution import ProgressFn, RunResult, Task, drive, execute
+from groundnav.experiments.executors import check_executor
 from groundnav.experiments.tables import (
     fmt_cell,
     markdown_table,
@@ -87,8 +90,8 @@ def plan_sweep(scenario: Any, params: Sequence[str], values: Sequence[Sequence])
 # --------------------------------------------------------------------------- sweep
 @dataclass
 class SweepResult:
-    """Rows (formatted cells, sorted by key), the columns, the files written, and whether the
-    sweep finished or was interrupted."""
+    """Rows (formatted cells, sorted by key), the columns, the files written, whether the sweep
+    finished or was interrupted, and how many runs the full grid has (``total``)."""
 
     out_dir: FsPath
     params: list[str]
@@ -97,6 +100,7 @@ class SweepResult:
     files: dict[str, FsPath] = field(default_factory=dict)
     skipped: int = 0
     completed: bool = True
+    total: int = 0
 
     def records(self) -> list[dict[str, Any]]:
         """JSON-ready rows."""
@@ -163,6 +167,7 @@ def run_sweep(
         scenario = scenario_name_or_path
         label = scenario.name
     specs = plan_sweep(scenario, params, values)
+    check_executor(workers, executor, scheduler)
     params = list(params)
     out = FsPath(out_dir) if out_dir is not None else default_out_dir(label, params)
     out.mkdir(parents=True, exist_ok=True)
@@ -224,8 +229,9 @@ def run_sweep(
                "timings.csv": timings_csv},
         skipped=skipped,
         completed=completed,
+        total=total,
     )
-    if figures:
+    if figures and completed:  # after Ctrl-C stop at once; --resume draws them
         result.files.update(sweep_figures(out, ordered, params))
     return result
 
@@ -302,6 +308,7 @@ def all_dwa_sweep(
     from groundnav.scenarios import get_scenario
 
     sc = get_scenario(scenario) if isinstance(scenario, (str, FsPath)) else scenario
+    check_executor(workers, executor, scheduler)
     out = FsPath(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     plan = dwa_parameter_values(sc)
@@ -327,3 +334,8 @@ def all_dwa_sweep(
     index = out / "index.md"
     index.write_text("\n".join(lines) + "\n")
     return index, results
+
+
+def failed_runs(rows: Iterable[dict[str, str]]) -> int:
+    """How many rows of a sweep are error rows (runs that raised instead of ending)."""
+    return sum(r.get("outcome") == "error" for r in rows)
