@@ -307,3 +307,148 @@ def test_import_and_quick_commands_load_no_compiled_or_plotting_modules() -> Non
         "groundnav", "groundnav.cli", "--help", "--version", "scenarios", "bench --help"]
     assert all(ln.endswith(" []") for ln in lines), lines
     assert "two-walls: " in out.stdout and "groundnav 0" in out.stdout
+
+
+# --------------------------------------------------------------------------- output paths
+def one_error_line(r) -> str:
+    """The result's stderr, asserted to be exactly one ``error:`` line without a traceback."""
+    assert "Traceback" not in r.output
+    lines = r.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), r.stderr
+    return lines[0]
+
+
+LONG = "n" * 300  # one name over the 255-byte limit of common file systems
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["plan", "two-walls", "--plot", "/proc/x.png"],
+        ["plan", "two-walls", "--animate", "/proc/x.gif"],
+        ["run", "dwa-field", "--animate", "/proc/x.gif"],
+        ["run", "dwa-field", "--save-trace", "/proc/nodir/x.npz"],
+        ["run", "dwa-field", "--plot", "/sys/x.png"],
+        ["sweep", "dwa-field", "--param", "robot.max_speed", "--values", "1", "--out",
+         "/proc/nodir"],
+        ["bench", "barn", "--out", "/proc/x"],
+        ["bench", "movingai", "/no/such.map", "--out", "/proc/x"],
+        ["demo", "--out", "/proc/x"],
+    ],
+)
+def test_unwritable_output_is_refused_before_any_work(args: list[str]) -> None:
+    r = invoke(*args)
+    assert r.exit_code == 2, r.output
+    line = one_error_line(r)
+    assert "/proc/" in line or "/sys/" in line
+    assert "cannot write" in line
+    assert r.stdout == ""
+
+
+def test_output_that_is_a_file_or_folder_is_refused(tmp_path: Path) -> None:
+    f = tmp_path / "taken"
+    f.write_text("")
+    for args in (["sweep", "dwa-field", "--param", "robot.max_speed", "--values", "1", "--out",
+                  str(f)],
+                 ["demo", "--out", str(f)],
+                 ["bench", "barn", "--out", str(f / "sub")],
+                 ["run", "dwa-field", "--plot", str(f / "x.png")]):
+        r = invoke(*args)
+        assert r.exit_code == 2, r.output
+        assert f"{str(f)!r} is a file, not a folder" in one_error_line(r)
+    r = invoke("run", "dwa-field", "--save-trace", str(tmp_path / "dir.npz"), "--plot",
+               str(tmp_path))
+    assert r.exit_code == 2 and "suffix" in one_error_line(r)
+    (tmp_path / "dir.npz").mkdir()
+    r = invoke("run", "dwa-field", "--save-trace", str(tmp_path / "dir.npz"))
+    assert r.exit_code == 2 and "is a folder" in one_error_line(r)
+    assert f.read_text() == ""
+
+
+@pytest.mark.parametrize(
+    ("args", "option"),
+    [
+        (["plan", "two-walls", "--plot", f"/tmp/{LONG}/x.png"], "--plot"),
+        (["run", "dwa-field", "--save-trace", f"/tmp/{LONG}.npz"], "--save-trace"),
+        (["plan", "--map", f"/tmp/{LONG}.yaml", "--start", "0", "0", "--goal", "1", "1"],
+         "--map"),
+        (["run", f"/tmp/{LONG}.yaml"], "SCENARIO"),
+        (["sweep", "dwa-field", "--param", "robot.max_speed", "--values", "1", "--out",
+          f"/tmp/{LONG}"], "--out"),
+        (["bench", "movingai", f"/tmp/{LONG}.map"], "PATHS"),
+        (["bench", "barn", "--data", f"/tmp/{LONG}"], "--data"),
+    ],
+)
+def test_a_name_over_255_bytes_is_refused_naming_the_path(args: list[str], option: str) -> None:
+    r = invoke(*args)
+    assert r.exit_code == 2, r.output
+    line = one_error_line(r)
+    assert line.startswith(f"error: {option} '/tmp/nnn") and "bytes long; the limit is 255" in line
+
+
+def test_save_trace_creates_its_folder(tmp_path: Path) -> None:
+    out = tmp_path / "nodir" / "deeper" / "x.npz"
+    r = invoke("run", "dwa-field", "--set", "navigation.max_time=0.5", "--save-trace", str(out))
+    assert r.exit_code == 0, r.output
+    from groundnav.sim.trace import Trace
+
+    assert Trace.load(out).metrics.time == pytest.approx(0.5)
+
+
+def test_an_existing_output_file_is_kept_when_the_command_fails(tmp_path: Path) -> None:
+    png = tmp_path / "keep.png"
+    png.write_bytes(b"old")
+    r = invoke("plan", "two-walls", "--goal", "20", "10", "--plot", str(png))
+    assert r.exit_code == 2 and "inside an obstacle" in one_error_line(r)
+    assert png.read_bytes() == b"old"
+    r = invoke("plan", "two-walls", "--goal", "20", "10", "--plot", str(tmp_path / "new.png"))
+    assert r.exit_code == 2 and not (tmp_path / "new.png").exists()
+
+
+# --------------------------------------------------------------------------- exit codes
+WALLED = "map.segments=[[6, 6, 10, 6], [10, 6, 10, 10], [10, 10, 6, 10], [6, 10, 6, 6]]"
+
+
+def test_run_no_path_exits_2_with_the_summary_on_stdout() -> None:
+    r = invoke("run", "subgoal-12x12", "--set", WALLED, "--json")
+    assert r.exit_code == 2, r.output
+    assert json.loads(r.stdout)["outcome"] == "no_path"
+    assert one_error_line(r).startswith("error: no path from start")
+    r = invoke("run", "subgoal-12x12", "--set", WALLED)
+    assert r.exit_code == 2 and "no_path" in r.stdout
+
+
+def test_sweep_with_a_failed_run_exits_1_after_writing_everything(tmp_path: Path) -> None:
+    r = invoke("sweep", "dwa-field", "--param", "robot.max_speed", "--values", "1,-1",
+               "--workers", "1", "--out", str(tmp_path), "--json")
+    assert r.exit_code == 1, r.output
+    rows = json.loads(r.stdout)["rows"]
+    assert [row["outcome"] for row in rows][1] == "error"
+    line = one_error_line(r)
+    assert "1 of 2 runs failed" in line and str(tmp_path) in line
+    assert (tmp_path / "results.csv").read_text().count("\n") == 3
+
+
+# --------------------------------------------------------------------------- checks first
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["sweep", "dwa-field", "--param", "robot.max_speed", "--values", "1", "--workers",
+          "0"], "workers"),
+        (["sweep", "dwa-field", "--param", "robot.max_speed", "--values", "1", "--executor",
+          "mpi"], "executor"),
+        (["sweep", "dwa-field", "--param", "robot.max_speed", "--values", "1", "--scheduler",
+          "tcp://h:1"], "--scheduler"),
+        (["sweep", "dwa-field", "--param", "robot.nope", "--values", "1"], "nope"),
+        (["sweep", "dwa-field", "--param", "robot.max_speed", "--values", "1:2"], "COUNT"),
+        (["sweep", "no-such-scenario", "--param", "robot.max_speed", "--values", "1"],
+         "no-such-scenario"),
+        (["sweep", "dwa-field", "--all-dwa", "--workers", "0"], "workers"),
+    ],
+)
+def test_sweep_arguments_are_checked_before_the_progress_bar(tmp_path: Path, args: list[str],
+                                                             needle: str) -> None:
+    r = invoke(*args, "--out", str(tmp_path / "o"))
+    assert r.exit_code == 2, r.output
+    assert needle in one_error_line(r)  # one line: no bar was drawn on stderr
+    assert not (tmp_path / "o").exists()

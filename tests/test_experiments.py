@@ -475,3 +475,137 @@ def test_cli_tables_are_not_truncated(monkeypatch: pytest.MonkeyPatch,
     out = capsys.readouterr().out
     assert "…" not in out
     assert all(c in out for c in cols) and "9876.5431" in out
+
+
+# --------------------------------------------------------------------------- reliability
+def test_ctrl_c_stops_a_pooled_sweep_at_once_and_resume_finishes_it(tmp_path: Path) -> None:
+    """SIGINT to the whole process group (as a terminal's Ctrl-C) after the first result: the
+    sweep stops within 5 s with exit code 130 and one line, keeping the finished rows."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    src = Path(__file__).resolve().parents[1] / "src"
+    env = {**os.environ, "PYTHONPATH": str(src)}
+    out = tmp_path / "sw"
+    cmd = [sys.executable, "-m", "groundnav", "sweep", "dwa-field", "--param",
+           "robot.max_speed", "--values", "0.6:1.4:6", "--workers", "2", "--out", str(out),
+           "--json"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+                            start_new_session=True, text=True)
+    try:
+        results = out / "results.csv"
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and proc.poll() is None:
+            if results.exists() and len(results.read_text().splitlines()) >= 2:
+                break
+            time.sleep(0.02)
+        assert proc.poll() is None, proc.communicate()
+        os.killpg(proc.pid, signal.SIGINT)
+        signalled = time.monotonic()
+        stdout, stderr = proc.communicate(timeout=30)
+        stopped_after = time.monotonic() - signalled
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+    assert proc.returncode == 130, stderr
+    assert stopped_after < 5.0, stopped_after
+    lines = stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("interrupted: "), stderr
+    assert "of 6 runs kept" in lines[0]
+    kept = _rows(out / "results.csv")
+    assert 1 <= len(kept) < 6 and all(r["outcome"] != "error" for r in kept)
+    res = run_sweep("dwa-field", ["robot.max_speed"], [parse_values("0.6:1.4:6")], out,
+                    workers=1, resume=True, run_fn=FAKE, figures=False)
+    assert res.completed and res.skipped == len(kept) and len(res.rows) == 6
+
+
+def test_drive_stops_a_pool_without_waiting_for_running_tasks() -> None:
+    """A KeyboardInterrupt while tasks sleep 30 s: drive returns False at once."""
+    calls = []
+
+    def on_result(key: str, value: object) -> None:
+        calls.append(key)
+        raise KeyboardInterrupt  # as if Ctrl-C arrived right after the first result
+
+    tasks = [execution.Task("0000", time.sleep, (0.0,))] + [
+        execution.Task(f"{i:04d}", time.sleep, (30.0,)) for i in range(1, 4)]
+    t0 = time.monotonic()
+    assert execution.drive(tasks, on_result, workers=2) is False
+    assert time.monotonic() - t0 < 20.0  # the sleeping workers were terminated, not awaited
+    assert calls == ["0000"]
+
+
+def test_executor_options_are_checked_before_progress(tmp_path: Path) -> None:
+    calls: list = []
+    for kw, needle in (({"workers": 0}, "workers"), ({"executor": "mpi"}, "executor"),
+                       ({"scheduler": "tcp://h:1"}, "--scheduler")):
+        with pytest.raises(ConfigError, match=needle):
+            run_sweep("dwa-field", [SPEED], [[1.0]], tmp_path / "o", run_fn=FAKE,
+                      progress=lambda *a: calls.append(a), **kw)
+    assert calls == [] and not (tmp_path / "o").exists()
+
+
+def test_movingai_files_are_checked_before_progress(tmp_path: Path) -> None:
+    (tmp_path / "a.map").write_text("type octile\nheight 2\nwidth 3\nmap\n...\n...\n")
+    (tmp_path / "a.map.scen").write_text("version 1\n0\ta.map\t3\t2\t0\t0\t2\t0\t2.0\n")
+    (tmp_path / "b.map").write_text("type octile\nheight 2\nwidth 2\nmap\n..\n..\n")
+    (tmp_path / "b.map.scen").write_text("version 1\n0\tb.map\t3\t2\t0\t0\t2\t0\t2.0\n")
+    calls: list = []
+    with pytest.raises(ConfigError, match="3 x 2 map"):
+        bench_movingai([tmp_path / "a.map", tmp_path / "b.map"],
+                       progress=lambda *a: calls.append(a))
+    assert calls == []
+
+
+def test_bench_barn_overrides_are_checked_before_progress(shared_data: Path) -> None:
+    barn = shared_data / "barn"
+    if not list(barn.glob("barn_cylinders*.npz")):
+        pytest.skip("BARN data not found")
+    calls: list = []
+    for over, kw in (({"robot.max_speed": -1.0}, {}), ({"robot.nope": 1}, {}),
+                     ({}, {"workers": 0})):
+        with pytest.raises(ConfigError):
+            bench_barn("0:4:2", barn, overrides=over, run_fn=FAKE,
+                       progress=lambda *a: calls.append(a), **kw)
+    assert calls == []
+
+
+def test_compare_planners_times_the_shared_preparation_apart() -> None:
+    from groundnav.experiments.planning import compare_planners, scenario_problem
+
+    problem = scenario_problem(get_scenario("two-walls"))
+    res = compare_planners(problem, [("astar", 1.0), ("dijkstra", 0.0)])
+    assert res.prep_ms > 0
+    # the inflated grid the planners searched is the grid's memoised one, built in preparation
+    assert res.inflated is problem.grid.inflated(problem.robot_radius)
+    rows = res.rows()
+    assert rows[0]["cost"] == pytest.approx(rows[1]["cost"])
+    pts = res.paths[0].points
+    assert rows[0]["length"] == pytest.approx(float(np.hypot(*np.diff(pts, axis=0).T).sum()),
+                                              abs=1e-5)
+
+
+@pytest.mark.slow
+def test_demo_reports_each_step_of_each_part(tmp_path: Path) -> None:
+    from groundnav.cli import app
+    from groundnav.experiments.demo import PARTS, run_demo
+
+    calls: list[tuple] = []
+    index = run_demo(tmp_path / "lib", parts=[1], progress=lambda *a: calls.append(a))
+    assert {c[:3] for c in calls} == {(1, len(PARTS), PARTS[0])}
+    doing = [c[3] for c in calls]
+    assert doing[0].startswith("planning") and doing[-1] == "" and "" not in doing[:-1]
+    assert any("two-walls-astar-search.gif" in d for d in doing)
+    assert "## 1. Grid planning" in index.read_text()
+    assert (tmp_path / "lib" / "two-walls-astar-search.gif").stat().st_size > 0
+    with pytest.raises(ConfigError, match="parts"):
+        run_demo(tmp_path / "x", parts=[5])
+    r = CliRunner().invoke(app, ["demo", "--part", "1", "--out", str(tmp_path / "cli")])
+    assert r.exit_code == 0, r.output
+    lines = r.stdout.splitlines()
+    assert lines[0] == f"[1/4] {PARTS[0]}: planning with 4 planners"
+    assert lines[-2].startswith(f"[1/4] {PARTS[0]}: done in ")
+    assert lines[-1].startswith(f"wrote {tmp_path / 'cli' / 'index.md'}")

@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from groundnav.cli.common import check_output_path, check_outputs, clean_errors
+from groundnav.errors import ConfigError
 
 #: Where the demo writes when ``--out`` is not given (git-ignored in a checkout).
 DEFAULT_OUT = FsPath("groundnav-demo")
@@ -20,13 +21,20 @@ def demo(
     video: Annotated[
         bool, typer.Option("--mp4/--gif", help="Write the navigation animation as MP4.")
     ] = False,
+    part: Annotated[
+        list[int] | None,
+        typer.Option("--part", help="Run only this part, 1 to 4 (repeatable; default all).",
+                     show_default=False),
+    ] = None,
 ) -> None:
     """Run the three classic exercises and write their figures, animations and index.md.
 
     Prints one line per step of each part (``[part/parts] title: what it is doing``) and the
     part's time when it is done."""
-    from groundnav.experiments.demo import run_demo
+    from groundnav.experiments.demo import PARTS, run_demo
 
+    if part and any(not 1 <= k <= len(PARTS) for k in part):
+        raise ConfigError(f"--part must be 1 to {len(PARTS)}, got {part}")
     check_output_path("--out", out, "folder")
     if video:
         check_outputs(animate=out / "check.mp4")
@@ -39,5 +47,5 @@ def demo(
         what = doing or f"done in {now - begun:.1f} s"
         typer.echo(f"[{part}/{parts}] {title}: {what}")
 
-    index = run_demo(out, mp4=video, progress=progress)
+    index = run_demo(out, mp4=video, progress=progress, parts=part or None)
     typer.echo(f"wrote {index} ({time.perf_counter() - t0:.1f} s)")
