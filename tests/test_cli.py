@@ -130,6 +130,16 @@ def test_plan_bad_input_exits_2_with_one_clear_line(args: list[str], needle: str
     assert r.stdout == ""
 
 
+def test_plan_map_obstacle_far_outside_is_refused_in_metres(tmp_path: Path) -> None:
+    m = tmp_path / "open.map"
+    m.write_text("type octile\nheight 3\nwidth 4\nmap\n....\n....\n....\n")
+    for x, y in (("1e308", "1e308"), ("4", "1"), ("-0.01", "1")):
+        r = invoke("plan", "--map", str(m), "--start", "0.5", "0.5", "--goal", "3.5", "2.5",
+                   "--obstacle", x, y)
+        assert r.exit_code == 2, r.output
+        assert "is outside the map x [0, 4], y [0, 3]" in one_error_line(r)
+
+
 def test_plan_unreachable_goal(tmp_path: Path) -> None:
     m = tmp_path / "box.map"
     m.write_text("type octile\nheight 5\nwidth 5\nmap\n.....\n.@@@.\n.@.@.\n.@@@.\n.....\n")
@@ -185,13 +195,14 @@ def test_run_json_summary() -> None:
         (["--set", "novalue"], "KEY=VALUE"),
         (["--goal", "1", "1"], "equals the start"),
         (["--set", "local_planner.v_resolution=nan"], "v_resolution"),
+        (["--set", "local_planner.max_yaw_rate=abc"], "'local_planner.max_yaw_rate=abc'"),
+        (["--set", "local_planner.max_yaw_rate=[1, 2]"], "not a valid value"),
     ],
 )
 def test_run_bad_input_exits_2(args: list[str], needle: str) -> None:
     r = invoke("run", "subgoal-12x12", *args)
     assert r.exit_code == 2, r.output
-    assert needle in r.stderr
-    assert "Traceback" not in r.output
+    assert needle in one_error_line(r)
 
 
 def test_run_plot_and_animation(tmp_path: Path) -> None:

@@ -19,6 +19,7 @@ from groundnav.cli.common import (
     error_line,
     interrupted,
     parse_planner_spec,
+    parse_set,
     print_table,
     progress_bar,
 )
@@ -112,13 +113,12 @@ def barn(
 
     Exits 1 when some worlds' runs failed (outcome ``error``), after writing everything."""
     from groundnav.experiments.barn import bench_barn
-    from groundnav.scenarios import parse_assignment
 
     if robot not in SHAPES:
         raise ConfigError(f"--robot must be one of {list(SHAPES)}, got {robot!r}")
     if objective not in OBJECTIVES:
         raise ConfigError(f"--objective must be one of {OBJECTIVES.names()}, got {objective!r}")
-    over = dict(parse_assignment(s) for s in (set_ or []))
+    over = dict(parse_set(s) for s in (set_ or []))
     check_input_path("--data", data)
     check_output_path("--out", out, "folder")
     with progress_bar("bench barn", not as_json) as cb:

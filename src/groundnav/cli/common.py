@@ -116,6 +116,20 @@ def parse_xy(name: str, text: str) -> tuple[float, float]:
     return x, y
 
 
+def parse_set(text: str, option: str = "--set") -> tuple[str, Any]:
+    """``KEY=VALUE`` -> (schema key, value), as :func:`groundnav.scenarios.parse_assignment`,
+    with a value the key cannot take (e.g. text for a radian key converted to degrees) refused
+    as one ConfigError naming the option and the value."""
+    from groundnav.scenarios import parse_assignment
+
+    try:
+        return parse_assignment(text)
+    except (ValueError, TypeError, OverflowError) as exc:
+        key = text.split("=", 1)[0].strip()
+        raise ConfigError(f"{option} {shown_path(text, 80)}: not a valid value for {key!r} "
+                          f"({' '.join(str(exc).split())[:120]})") from None
+
+
 # --------------------------------------------------------------------------- value checks
 def check_finite(name: str, values: Any) -> None:
     """Raise ConfigError when any number in ``values`` (nested lists allowed) is NaN or inf."""

@@ -61,11 +61,12 @@ def _map_file_problem(map_file: FsPath, start: tuple[float, float] | None,
     grid = maps.load(map_file, resolution=resolution, unknown_free=unknown_free)
     extra = np.asarray(obstacles, dtype=float).reshape(-1, 2)
     if len(extra):
-        r, c = grid.world_to_cell(extra[:, 0], extra[:, 1])
-        bad = ~grid.in_bounds(r, c)
+        xmin, xmax, ymin, ymax = grid.extent
+        # compared in metres, before any conversion to cells (1e308 would overflow a cell index)
+        bad = ~((extra[:, 0] >= xmin) & (extra[:, 0] < xmax)
+                & (extra[:, 1] >= ymin) & (extra[:, 1] < ymax))
         if bad.any():
             x, y = extra[int(np.argmax(bad))]
-            xmin, xmax, ymin, ymax = grid.extent
             raise ConfigError(
                 f"--obstacle ({x:g}, {y:g}) is outside the map x [{xmin:g}, {xmax:g}], "
                 f"y [{ymin:g}, {ymax:g}]"

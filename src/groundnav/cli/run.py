@@ -15,6 +15,7 @@ from groundnav.cli.common import (
     clean_errors,
     error_line,
     note,
+    parse_set,
     parse_xy,
 )
 
@@ -29,11 +30,9 @@ def run_overrides(
     lookahead: float | None,
 ) -> dict[str, Any]:
     """The scenario overrides the options ask for (``--set`` first, then the named options)."""
-    from groundnav.scenarios import parse_assignment
-
     over: dict[str, Any] = {}
     for s in sets or []:
-        k, v = parse_assignment(s)
+        k, v = parse_set(s)
         over[k] = v
     if start is not None:
         check_finite("--start", start)
@@ -50,6 +49,11 @@ def run_overrides(
     if lookahead is not None:
         over["navigation.lookahead"] = lookahead
     return over
+
+
+def _metres(v: float) -> str:
+    """Millimetre precision, or 3 significant digits for an absurd value (a 1e308 radius)."""
+    return f"{v:.3f}" if abs(v) < 1e6 else f"{v:.3g}"
 
 
 @clean_errors
@@ -123,7 +127,7 @@ def run(
         typer.echo(
             f"{sc.name}: {summary['outcome']} after {summary['time']:.1f} s, "
             f"{summary['path_length']:.2f} m driven, min clearance "
-            f"{summary['min_clearance']:.3f} m, {summary['replans']} replans, "
+            f"{_metres(summary['min_clearance'])} m, {summary['replans']} replans, "
             f"{summary['recoveries']} recoveries ({summary['mean_step_ms']:.2f} ms/step)"
         )
         if summary.get("reason"):

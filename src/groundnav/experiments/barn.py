@@ -312,7 +312,11 @@ def bench_barn(
     if over:  # the same overrides go to every world: refuse bad ones before any run
         from groundnav.scenarios.scenario import normalise_override
 
-        scenarios[ids[0]].with_overrides(dict(normalise_override(k, v) for k, v in over.items()))
+        try:
+            norm = dict(normalise_override(k, v) for k, v in over.items())
+        except (ValueError, TypeError, OverflowError) as exc:
+            raise ConfigError(f"overrides {over!r}: {exc}"[:300]) from None
+        scenarios[ids[0]].with_overrides(norm)
     check_executor(workers, executor, scheduler)
     tasks = [Task(f"{w:04d}", execute, (run_fn, scenarios[w], f"{w:04d}", over)) for w in ids]
     results: dict[int, RunResult] = {}
