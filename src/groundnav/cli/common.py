@@ -252,13 +252,18 @@ def check_outputs(plot: FsPath | None = None, animate: FsPath | None = None,
     check_output_path("--animate", animate, "animation")
     check_output_path("--save-trace", trace, "trace")
     if animate is not None and animate.suffix.lower() == ".mp4":
-        import importlib.util
+        check_mp4()
 
-        if importlib.util.find_spec("imageio_ffmpeg") is None:
-            raise ConfigError(
-                "MP4 output needs the optional extra: pip install 'groundnav[video]' "
-                "(or write a .gif)"
-            )
+
+def check_mp4() -> None:
+    """Refuse MP4 output when the optional video extra (imageio-ffmpeg) is missing."""
+    import importlib.util
+
+    if importlib.util.find_spec("imageio_ffmpeg") is None:
+        raise ConfigError(
+            "MP4 output needs the optional extra: pip install 'groundnav[video]' "
+            "(or write a .gif)"
+        )
 
 
 # --------------------------------------------------------------------------- planner specs

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from groundnav.cli.common import check_output_path, check_outputs, clean_errors
+from groundnav.cli.common import check_mp4, check_output_path, clean_errors
 from groundnav.errors import ConfigError
 
 #: Where the demo writes when ``--out`` is not given (git-ignored in a checkout).
@@ -37,7 +37,7 @@ def demo(
         raise ConfigError(f"--part must be 1 to {len(PARTS)}, got {part}")
     check_output_path("--out", out, "folder")
     if video:
-        check_outputs(animate=out / "check.mp4")
+        check_mp4()
     t0 = time.perf_counter()
     started: dict[int, float] = {}
 
