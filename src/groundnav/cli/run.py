@@ -8,7 +8,16 @@ from typing import Annotated, Any
 
 import typer
 
-from groundnav.cli.common import check_finite, check_outputs, clean_errors, note, parse_xy
+from groundnav.cli.common import (
+    check_finite,
+    check_outputs,
+    check_scenario_arg,
+    clean_errors,
+    error_line,
+    note,
+    parse_set,
+    parse_xy,
+)
 
 
 def run_overrides(
@@ -21,11 +30,9 @@ def run_overrides(
     lookahead: float | None,
 ) -> dict[str, Any]:
     """The scenario overrides the options ask for (``--set`` first, then the named options)."""
-    from groundnav.scenarios import parse_assignment
-
     over: dict[str, Any] = {}
     for s in sets or []:
-        k, v = parse_assignment(s)
+        k, v = parse_set(s)
         over[k] = v
     if start is not None:
         check_finite("--start", start)
@@ -42,6 +49,11 @@ def run_overrides(
     if lookahead is not None:
         over["navigation.lookahead"] = lookahead
     return over
+
+
+def _metres(v: float) -> str:
+    """Millimetre precision, or 3 significant digits for an absurd value (a 1e308 radius)."""
+    return f"{v:.3f}" if abs(v) < 1e6 else f"{v:.3g}"
 
 
 @clean_errors
@@ -82,10 +94,15 @@ def run(
     save_trace: Annotated[FsPath | None, typer.Option(help="Save the trace (.npz).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the run summary as JSON.")] = False,
 ) -> None:
-    """Run a navigation scenario (DWA, optionally following a global path)."""
+    """Run a navigation scenario (DWA, optionally following a global path).
+
+    Exits 0 when the run ends (reached, collision, timeout or stuck: the summary says which) and
+    2 when there is no path to the goal (after printing the summary and writing the files).
+    """
     from groundnav.scenarios import get_scenario
 
     check_outputs(plot, animate, save_trace)
+    check_scenario_arg(scenario)
     sc = get_scenario(scenario)
     over = run_overrides(set_, start, goal, follow_global, waypoint_stride, subgoal_mode,
                          lookahead)
@@ -110,7 +127,7 @@ def run(
         typer.echo(
             f"{sc.name}: {summary['outcome']} after {summary['time']:.1f} s, "
             f"{summary['path_length']:.2f} m driven, min clearance "
-            f"{summary['min_clearance']:.3f} m, {summary['replans']} replans, "
+            f"{_metres(summary['min_clearance'])} m, {summary['replans']} replans, "
             f"{summary['recoveries']} recoveries ({summary['mean_step_ms']:.2f} ms/step)"
         )
         if summary.get("reason"):
@@ -128,3 +145,7 @@ def run(
 
         animate_run(trace, animate, show_samples=show_samples)
         note(f"wrote {animate}", as_json)
+    if summary["outcome"] == "no_path":
+        reason = " ".join(str(summary.get("reason") or "").split()) or "no path to the goal"
+        error_line(reason if reason.startswith("no path") else f"no path: {reason}")
+        raise typer.Exit(2)
