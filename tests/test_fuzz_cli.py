@@ -81,25 +81,9 @@ def paths(*suffixes: str) -> st.SearchStrategy[str]:
 #: Crashes this fuzzer found outside cli/ and experiments/ (the CLI's owners may not edit
 #: there), reported to the lead with issue 9: (exception type, file it was raised in). Each is
 #: accepted only from that file; remove an entry when its fix is merged.
-KNOWN_ELSEWHERE = {
-    ("OverflowError", "groundnav/control/config.py"),  # DWAConfig's message: int(inf samples)
-    ("RuntimeWarning", "groundnav/grid.py"),  # world_to_cell casts 1e308 / res to int64
-}
-
-
-def _known_elsewhere(exc: BaseException) -> bool:
-    import traceback
-
-    frames = traceback.extract_tb(exc.__traceback__)
-    where = frames[-1].filename.replace(os.sep, "/") if frames else ""
-    return any(type(exc).__name__ == name and where.endswith(f) for name, f in KNOWN_ELSEWHERE)
-
-
 def check(args: list[str], allow_failed_runs: bool = False) -> None:
     """Run ``groundnav ARGS`` in-process and assert a clean ending."""
     r = runner.invoke(app, args)
-    if r.exception is not None and _known_elsewhere(r.exception):
-        return
     note = f"args={args!r}\nstdout={r.stdout[-2000:]!r}\nstderr={r.stderr[-2000:]!r}"
     assert r.exception is None or isinstance(r.exception, SystemExit), (
         f"{type(r.exception).__name__}: {r.exception}\n{note}")
