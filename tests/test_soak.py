@@ -1,0 +1,66 @@
+"""The seeded soak (benchmarks/soak.py): independent re-check, determinism, no silent collision."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+BENCH = Path(__file__).resolve().parents[1] / "benchmarks"
+
+
+@pytest.fixture(scope="module")
+def soak(request):
+    sys.path.insert(0, str(BENCH))
+    request.addfinalizer(lambda: sys.path.remove(str(BENCH)))
+    import soak
+
+    return soak
+
+
+def test_checker_finds_a_penetration_between_recorded_poses(soak):
+    from soak_check import Footprint, step_clearances
+
+    poses = np.array([[0.0, 0.0, 0.0], [0.03, 0.0, 0.0]])
+    obstacle = np.array([[0.015, 0.1495]])  # 0.5 mm inside a 0.15 m circle mid-step
+    got = step_clearances(poses, obstacle, 0.0, Footprint("circle", radius=0.15))
+    assert got[0] == pytest.approx(-0.0005, abs=1e-12)
+    # a rectangle turning in place sweeps its corner (0.65 m out) 0.01 m short of the point
+    corner = math.atan2(0.25, 0.6)
+    q = 0.66 * np.array([[math.cos(corner + 0.05), math.sin(corner + 0.05)]])
+    turn = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.1]])
+    rect = Footprint("rectangle", length=1.2, width=0.5)
+    coarse = step_clearances(turn, q, 0.0, rect)[0]  # sampled every 1 mm: never below the truth
+    assert 0.01 - 1e-12 <= coarse <= 0.01 + 5e-4
+    assert step_clearances(turn, q, 0.0105, rect)[0] < 0
+
+
+def test_path_existence_oracle(soak):
+    from soak_check import path_exists
+
+    wall = np.column_stack([np.full(41, 5.0), np.linspace(0.0, 8.0, 41)])
+    top = np.column_stack([np.linspace(0.0, 10.0, 51), np.full(51, 10.0)])
+    wall = np.vstack([wall, top])  # a 2 m gap between the wall's end (5, 8) and the top
+    assert path_exists((0, 10, 0, 10), wall, 0.5, (2.0, 2.0), (8.0, 2.0))
+    assert not path_exists((0, 10, 0, 10), wall, 1.1, (2.0, 2.0), (8.0, 2.0))
+
+
+def test_soak_is_deterministic(soak):
+    first = [soak.run_episode(7, i)[0]["pose_hash"] for i in (0, 1)]
+    again = [soak.run_episode(7, i)[0]["pose_hash"] for i in (0, 1)]
+    assert first == again
+    assert first[0] != first[1]
+
+
+@pytest.mark.slow
+def test_soak_has_no_silent_collision(soak):
+    records = [soak.run_episode(1, i)[0] for i in range(20)]
+    silent = [(r["episode"], r["deepest_silent_m"]) for r in records if r["silent_collisions"]]
+    assert silent == []
+    assert all(r["obstacles_match"] and r["euler_mismatch_m"] < 1e-9 for r in records)
+    assert not any(r["unconfirmed_collision"] for r in records)
+    summary = soak.summarise(records)
+    print(summary)  # stuck/timeout-with-path counts are reported, not asserted (yet)
