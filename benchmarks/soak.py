@@ -138,6 +138,8 @@ def run_episode(seed: int, index: int) -> tuple[dict, dict]:
         data["global_planner"]["type"], "objective": data["local_planner"]["objective"],
         "outcome": outcome, "reason": trace.reason, "steps": int(len(trace.poses) - 1),
         "wall_s": round(wall, 4), "path_exists": bool(exists),
+        "travelled_m": round(float(np.hypot(*np.diff(trace.poses[:, :2], axis=0).T).sum()), 3),
+        "goal_left_m": round(math.hypot(*(trace.poses[-1, :2] - np.asarray(data["goal"]))), 3),
         "silent_collisions": int(len(silent)),
         "deepest_silent_m": float(-checked[silent].min()) if len(silent) else 0.0,
         "first_silent_step": int(silent[0]) if len(silent) else None,
