@@ -14,7 +14,8 @@ Motion is checked in closed form. ``robot.step`` (see ``groundnav.robot``) turns
 centre and then on a segment. The minimum over an arc or a segment of the signed distance to an
 axis-aligned box is found exactly by evaluating it at a finite set of candidates (the end points,
 the crossings of the lines where the distance function changes form, and the critical points of
-each piece), see :func:`segment_box_min` and :func:`arc_box_min`.
+each piece), see :func:`segment_box_min` and :func:`arc_box_min`. The kernels are compiled
+with numba and loop over the obstacles near the motion (a distance bound prunes the rest).
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ def box_sdist(x: np.ndarray, y: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.
 
 @njit(cache=True)
 def _sdist(x: float, y: float, a: float, b: float) -> float:  # pragma: no cover - compiled
+    """:func:`box_sdist` for one point."""
     qx = abs(x) - a
     qy = abs(y) - b
     if qx > 0.0 or qy > 0.0:
