@@ -307,3 +307,25 @@ def test_pass_speed_is_the_turning_limit_for_intermediate_sub_goals():
     assert cmd.v == pytest.approx(0.28)
     cmd, _ = planner.command(Pose(0.0, 0.0, 0.0), Twist(0.3, 0.0), (5.0, 0.0), np.zeros((0, 2)))
     assert cmd.v == pytest.approx(0.32)
+
+
+def test_chord_shortfall_bounds_the_clearance_between_rollout_poses():
+    # a disc whose centre moves along a chord: clear by c at both ends means clear by at least
+    # c - shortfall all along it (checked densely against random points)
+    from groundnav.control.dwa import chord_shortfall
+    from groundnav.robot import RobotModel
+
+    rng = np.random.default_rng(7)
+    disc, dt = RobotModel(radius=0.3), 0.2
+    for _ in range(2000):
+        v = rng.uniform(-2.0, 2.0)
+        a = rng.uniform(-1, 1, 2)
+        t = rng.uniform(0, 2 * math.pi)
+        b = a + abs(v) * dt * np.array([math.cos(t), math.sin(t)])
+        p = rng.uniform(-1.5, 1.5, 2)
+        ends = min(np.hypot(*(a - p)), np.hypot(*(b - p))) - disc.radius
+        along = min(np.hypot(*(a + s * (b - a) - p)) for s in np.linspace(0, 1, 201))
+        if ends >= 0:
+            bound = ends - float(chord_shortfall(np.array([v]), dt, disc)[0])
+            assert along - disc.radius >= bound - 1e-12
+    assert chord_shortfall(np.array([1.0]), 0.1, RobotModel(shape="rectangle")) == 0.0

@@ -91,6 +91,7 @@ from groundnav.control.window import (
 from groundnav.errors import ConfigError
 from groundnav.geometry import Pose, Twist
 from groundnav.limits import MAX_COORD, MAX_SPEED
+from groundnav.robot import RobotModel
 from groundnav.scenarios.scenario import Scenario
 
 __all__ = [
@@ -114,6 +115,34 @@ def _add_weighted(cost, score, weight):  # pragma: no cover - compiled
     """cost += weight * score, where an infinite score (either sign) adds +inf."""
     for i in range(cost.shape[0]):
         cost[i] += np.inf if math.isinf(score[i]) else weight * score[i]
+
+
+def chord_shortfall(speeds: np.ndarray, dt: float, robot: RobotModel) -> np.ndarray | float:
+    """Most clearance (m) a footprint can lose between two rollout poses ``dt`` s apart, per
+    sample speed (m/s): what the clearance at the poses must be lowered by to bound the
+    clearance of the whole motion.
+
+    Rollouts are checked at their poses. Between two of them the robot turns, then drives
+    straight (:meth:`groundnav.robot.RobotModel.step`), so a disc's centre moves along a chord
+    of length L = |v| dt. An obstacle point at distance >= r + c from both ends of the chord
+    (clearance c at both poses, r the disc radius) is at distance >= sqrt((r + c)^2 - (L/2)^2)
+    from all of it, and that clearance falls short of c by at most
+    r - sqrt(r^2 - (L/2)^2), the value at c = 0 (the shortfall shrinks as c grows). Slow samples
+    lose next to nothing, so creeping along a wall stays possible. For a rectangle (whose
+    corners this bound does not cover) it is 0: its mid-step grazes are left to the simulator's
+    exact check to report.
+
+    Examples
+    --------
+    >>> disc = RobotModel(radius=1.0)
+    >>> [round(float(x) * 1000, 3) for x in chord_shortfall(np.array([0.0, 1.0]), 0.1, disc)]
+    [0.0, 1.251]
+    """
+    if robot.shape != "circle":
+        return 0.0
+    half = 0.5 * np.abs(speeds) * dt
+    r = robot.radius
+    return np.where(half < r, r - np.sqrt(np.maximum(r * r - half * half, 0.0)), half)
 
 
 def arrive_speed(
@@ -325,6 +354,7 @@ class DWAPlanner:
         if stop_at_goal and win.goal_radius > 0:
             steps = arrival_steps(traj, g, win.goal_radius)
         min_clear = trajectory_clearance(obs, traj, self.robot, win.obstacle_range, steps)
+        min_clear = min_clear - chord_shortfall(samples[:, 0], win.dt, self.robot)
         if stop_at_goal:
             target = arrive_speed(state, g, lim.max_speed, lim.max_accel, lim.max_yaw_rate)
         else:
