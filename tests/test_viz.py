@@ -196,7 +196,7 @@ def test_plot_search_artists(grid: OccupancyGrid) -> None:
     np.testing.assert_allclose(ax.lines[0].get_xydata(), path.points)
     (legend,) = fig.legends
     texts = legend_texts(legend)
-    assert texts[:2] == ["explored (30, dark = early)", "path (10 pts, 4.50 m)"]
+    assert texts[:2] == ["explored (30, dark = early)", "path (10 pts, 4.50 m long)"]
     assert {"start", "goal", "obstacle cell", "inflated cell"} <= set(texts)
     assert_readable(fig)
     title = ax.get_title()

@@ -17,6 +17,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from groundnav.errors import ConfigError
+from groundnav.geometry import polyline_length
 from groundnav.grid import OccupancyGrid
 from groundnav.planning.path import Path
 from groundnav.viz.figure import (
@@ -70,7 +71,12 @@ def search_title(path: Path) -> str:
     'astar (w=1): cost 5.00 m, expanded 7'
     """
     weight = "" if path.planner == "dijkstra" else f" (w={path.weight:g})"
-    return f"{path.planner}{weight}: cost {path.cost:.2f} m, expanded {path.expanded}"
+    return f"{path.planner}{weight}: {search_numbers(path)}"
+
+
+def search_numbers(path: Path) -> str:
+    """'cost X m, expanded N': the part of :func:`search_title` a panel label does not repeat."""
+    return f"cost {path.cost:.2f} m, expanded {path.expanded}"
 
 
 def _explored_proxy(n: int) -> Line2D:
@@ -131,7 +137,7 @@ def draw_search(
     pts = np.asarray(path.points, dtype=float)
     (line,) = ax.plot(
         pts[:, 0], pts[:, 1], color="tab:red", lw=2.0, zorder=3,
-        label=f"path ({len(pts)} pts, {path.cost:.2f} m)",
+        label=f"path ({len(pts)} pts, {polyline_length(pts):.2f} m long)",
     )
     (start,) = ax.plot(*pts[0], "o", color="tab:green", ms=8, zorder=4, label="start")
     (goal,) = ax.plot(*pts[-1], "*", color="gold", mec="k", ms=13, zorder=4, label="goal")
@@ -234,7 +240,7 @@ def plot_compare(
         else:
             ax.sharex(first)
             ax.sharey(first)
-        title = search_title(path) if labels is None else f"{labels[i]}\n{search_title(path)}"
+        title = search_title(path) if labels is None else f"{labels[i]}\n{search_numbers(path)}"
         artists = draw_search(ax, grid, path, infl, title, legend=False)
         own, shared = artists["handles"][:2], artists["handles"][2:]
         sub.legend(handles=own, loc="outside lower center", fontsize=LEGEND_FONTSIZE,
