@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -55,9 +56,14 @@ def test_soak_is_deterministic(soak):
     assert first[0] != first[1]
 
 
+#: Episodes of the seeded soak in the suite (issue 9 asks for 300); GROUNDNAV_SOAK_EPISODES
+#: changes it for a longer or shorter run.
+SOAK_EPISODES = int(os.environ.get("GROUNDNAV_SOAK_EPISODES", "300"))
+
+
 @pytest.mark.slow
 def test_soak_has_no_silent_collision(soak):
-    records = [soak.run_episode(1, i)[0] for i in range(20)]
+    records = [soak.run_episode(1, i)[0] for i in range(SOAK_EPISODES)]
     silent = [(r["episode"], r["deepest_silent_m"]) for r in records if r["silent_collisions"]]
     assert silent == []
     assert all(r["obstacles_match"] and r["euler_mismatch_m"] < 1e-9 for r in records)
