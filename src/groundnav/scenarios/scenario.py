@@ -706,9 +706,11 @@ the start; give a different goal
             if line is not None:
                 where = f" (line {line})"
         value = err.get("input")
-        shown = "" if isinstance(value, dict) else f" (got {short_repr(value)})"
         more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
         msg = short_repr(err["msg"].removeprefix("Value error, "), 160)[1:-1]
+        # our own validators already say what they got; pydantic's messages do not
+        said = err["type"] == "value_error" and ", got " in msg
+        shown = "" if isinstance(value, dict) or said else f" (got {short_repr(value)})"
         unit = _description(err["loc"])
         valid = f" [{unit}]" if unit and err["type"] in _RANGE_ERRORS else ""
         raise ConfigError(
