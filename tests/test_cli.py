@@ -463,3 +463,15 @@ def test_sweep_arguments_are_checked_before_the_progress_bar(tmp_path: Path, arg
     assert r.exit_code == 2, r.output
     assert needle in one_error_line(r)  # one line: no bar was drawn on stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_ignore_yaw_loads_a_rotated_ros_map(shared_data) -> None:
+    # map_server's own test map has origin yaw 1 rad: refused by default, loaded on request
+    yaml_path = shared_data / "rosmaps" / "map_server_testmap" / "testmap.yaml"
+    args = ["plan", "--map", str(yaml_path), "--start", "2.15", "3.05", "--goal", "2.95", "3.95"]
+    refused = runner.invoke(app, args)
+    assert refused.exit_code == 2 and "--ignore-yaw" in refused.stderr
+    loaded = runner.invoke(app, [*args, "--ignore-yaw", "--json"])
+    assert loaded.exit_code == 0, loaded.stderr
+    # 10 x 10 cells of 0.1 m from (2, 3): along the free bottom row, then up the free column
+    assert json.loads(loaded.stdout)["points"][-1] == [2.95, 3.95]

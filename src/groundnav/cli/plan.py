@@ -49,7 +49,8 @@ def split_positionals(args: list[str]) -> tuple[str | None, list[str]]:
 
 def _map_file_problem(map_file: FsPath, start: tuple[float, float] | None,
                       goal: tuple[float, float] | None, resolution: float | None,
-                      obstacles: list[tuple[float, float]], unknown_free: bool) -> PlanProblem:
+                      obstacles: list[tuple[float, float]], unknown_free: bool,
+                      ignore_yaw: bool = False) -> PlanProblem:
     """The problem on a map file: ``--start``/``--goal`` required, ``--obstacle`` inside it."""
     import numpy as np
 
@@ -58,7 +59,8 @@ def _map_file_problem(map_file: FsPath, start: tuple[float, float] | None,
 
     if start is None or goal is None:
         raise ConfigError("--map needs --start X Y and --goal X Y (in metres)")
-    grid = maps.load(map_file, resolution=resolution, unknown_free=unknown_free)
+    grid = maps.load(map_file, resolution=resolution, unknown_free=unknown_free,
+                     ignore_yaw=ignore_yaw)
     extra = np.asarray(obstacles, dtype=float).reshape(-1, 2)
     if len(extra):
         xmin, xmax, ymin, ymax = grid.extent
@@ -135,6 +137,10 @@ def plan(
     unknown_free: Annotated[
         bool, typer.Option("--unknown-free", help="Treat unknown map cells as free.")
     ] = False,
+    ignore_yaw: Annotated[
+        bool, typer.Option("--ignore-yaw",
+                           help="Load a ROS map with a nonzero origin yaw as if it were 0.")
+    ] = False,
     plot: Annotated[FsPath | None, typer.Option(help="Write a figure (PNG/PDF/SVG).")] = None,
     animate: Annotated[
         FsPath | None, typer.Option(help="Write a search animation (GIF/MP4).")
@@ -167,7 +173,8 @@ def plan(
     parsed = [parse_planner_spec(s) for s in specs]
 
     if map_file is not None:
-        problem = _map_file_problem(map_file, start, goal, resolution, obstacles, unknown_free)
+        problem = _map_file_problem(map_file, start, goal, resolution, obstacles, unknown_free,
+                                    ignore_yaw)
     else:
         problem = _scenario_problem(scenario_name, start, goal, resolution, obstacles,
                                     unknown_free)

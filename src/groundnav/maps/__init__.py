@@ -38,6 +38,8 @@ def load(
     resolution: float | None = None,
     unknown_free: bool = False,
     origin: tuple[float, float] = (0.0, 0.0),
+    *,
+    ignore_yaw: bool = False,
 ) -> OccupancyGrid:
     """Load a map file, choosing the loader from its suffix.
 
@@ -58,6 +60,8 @@ def load(
         Treat unknown cells as free instead of occupied.
     origin : tuple of float
         (x, y) in m of the lower-left corner, for images and ``.map`` files.
+    ignore_yaw : bool
+        Load a ROS map whose origin has a nonzero yaw as if the yaw were 0 (refused otherwise).
 
     Returns
     -------
@@ -103,7 +107,7 @@ def load(
             )
         from groundnav.maps import ros
 
-        return ros.load(p, unknown_free=unknown_free)
+        return ros.load(p, unknown_free=unknown_free, ignore_yaw=ignore_yaw)
     if suffix in MOVINGAI_SUFFIXES:
         from groundnav.maps import movingai
 

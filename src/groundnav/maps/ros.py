@@ -294,7 +294,8 @@ def load(
         raise MapError(
             f"{_where(info.yaml_path, 'origin')}: yaw {info.origin_yaw!r} rad is not supported: "
             "groundnav grids are axis-aligned, so every obstacle would be misplaced; rotate the "
-            "image and set yaw 0 (groundnav.maps.ros.load(path, ignore_yaw=True) drops it)"
+            "image and set yaw 0, or drop the yaw (plan --ignore-yaw, map.ignore_yaw: true, "
+            "ignore_yaw=True in Python)"
         )
     if not is_file(info.image, f"{_where(info.yaml_path, 'image')} names"):
         raise MapError(

@@ -138,7 +138,8 @@ def known_map(scenario: Scenario) -> tuple[OccupancyGrid, np.ndarray, OccupancyG
 
         # a ROS YAML carries its own resolution; images and .map files take map.resolution
         res = None if path.suffix.lower() in (".yaml", ".yml") else scenario.map.resolution
-        grid = maps.load(path, resolution=res, unknown_free=scenario.map.unknown_free)
+        grid = maps.load(path, resolution=res, unknown_free=scenario.map.unknown_free,
+                         ignore_yaw=scenario.map.ignore_yaw)
         return grid, np.zeros((0, 2)), grid
     known = scenario.known_points()
     margin = 2.0 * scenario.robot.footprint_radius + 2.0 * scenario.map.resolution

@@ -92,6 +92,7 @@ class MapSpec(BaseModel):
         default_factory=list, description="[x0, y0, x1, y1] walls within +-1e6 m")
     obstacle_radius: float = Field(0.0, ge=0, le=MAX_DISTANCE, description="m, 0 .. 1000")
     unknown_free: bool = False
+    ignore_yaw: bool = False
 
     @model_validator(mode="after")
     def _bounds_ok(self) -> MapSpec:
