@@ -152,7 +152,7 @@ ANIMATION_SUFFIXES = (".gif", ".mp4")
 TRACE_SUFFIXES = (".npz",)
 #: The suffixes each kind of output file may have (``folder`` outputs have none).
 OUTPUT_SUFFIXES = {"plot": PLOT_SUFFIXES, "animation": ANIMATION_SUFFIXES,
-                   "trace": TRACE_SUFFIXES}
+                   "trace": TRACE_SUFFIXES, "html": (".html", ".htm")}
 #: The longest file or folder name (bytes) common file systems (ext4, APFS, NTFS) accept.
 MAX_NAME_BYTES = 255
 

@@ -10,6 +10,7 @@ import typer
 
 from groundnav.cli.common import (
     check_finite,
+    check_output_path,
     check_outputs,
     check_scenario_arg,
     clean_errors,
@@ -92,6 +93,10 @@ def run(
         bool, typer.Option("--show-samples", help="Draw all sampled trajectories, by cost.")
     ] = False,
     save_trace: Annotated[FsPath | None, typer.Option(help="Save the trace (.npz).")] = None,
+    html: Annotated[
+        FsPath | None,
+        typer.Option(help="Write an interactive viewer (one self-contained .html file)."),
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the run summary as JSON.")] = False,
 ) -> None:
     """Run a navigation scenario (DWA, optionally following a global path).
@@ -102,6 +107,7 @@ def run(
     from groundnav.scenarios import get_scenario
 
     check_outputs(plot, animate, save_trace)
+    check_output_path("--html", html, "html")
     check_scenario_arg(scenario)
     sc = get_scenario(scenario)
     over = run_overrides(set_, start, goal, follow_global, waypoint_stride, subgoal_mode,
@@ -119,7 +125,8 @@ def run(
 
     from groundnav.navigation.navigator import run as run_scenario
 
-    trace = run_scenario(sc, record_samples=show_samples and animate is not None)
+    trace = run_scenario(sc, record_samples=html is not None
+                         or (show_samples and animate is not None))
     summary = trace.summary()
     if as_json:
         typer.echo(json.dumps(summary))
@@ -145,6 +152,11 @@ def run(
 
         animate_run(trace, animate, show_samples=show_samples)
         note(f"wrote {animate}", as_json)
+    if html:
+        from groundnav.viz.html import write_html
+
+        write_html(trace, html)
+        note(f"wrote {html}", as_json)
     if summary["outcome"] == "no_path":
         reason = " ".join(str(summary.get("reason") or "").split()) or "no path to the goal"
         error_line(reason if reason.startswith("no path") else f"no path: {reason}")

@@ -376,4 +376,24 @@ def _write_barn(out: FsPath, result: BarnResult, runs: dict[int, Any]) -> list[s
 
         for w, tr in traces:
             files.append(save_figure(plot_run(tr), out / "failed" / f"world_{w}.png"))
+    files.extend(_barn_viewers(out, result, dict(traces)))
     return [str(f) for f in files]
+
+
+def _barn_viewers(out: FsPath, result: BarnResult, failed: dict[int, Any]) -> list[FsPath]:
+    """``index.html``: every world's row, the failed ones linking to their run viewer
+    (``failed/world_<i>.html``)."""
+    from groundnav.viz.html import write_html, write_index
+
+    files: list[FsPath] = []
+    rows = []
+    for r in result.per_world:
+        row: dict[str, Any] = {"href": "", "name": f"world {r.world}", "outcome": r.outcome,
+                               "time": r.time, "t_opt": r.t_opt, "score": r.score}
+        if r.world in failed:
+            page = out / "failed" / f"world_{r.world}.html"
+            files.append(write_html(failed[r.world], page, title=f"BARN world {r.world}"))
+            row["href"] = f"failed/world_{r.world}.html"
+        rows.append(row)
+    files.append(write_index(out / "index.html", f"BARN: {result.robot}", rows))
+    return files

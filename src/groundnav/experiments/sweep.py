@@ -10,7 +10,8 @@ writes into ``out_dir``:
   simulated quantities, sorted by key, fixed precision: byte-identical on every executor.
 - ``timings.csv``: key, wall-clock seconds (not deterministic, hence a separate file).
 - ``traces/<key>.npz``: each run's trace (so ``--resume`` can still draw every run);
-- ``grid.png`` (one panel per run, outcome in the title) and ``overlay.png`` (all trajectories).
+- ``grid.png`` (one panel per run, outcome in the title) and ``overlay.png`` (all trajectories);
+- ``index.html``: the runs' table, each linking to its interactive viewer ``runs/<i>.html``.
 
 ``results.csv`` is rewritten after every finished run, so Ctrl-C keeps everything done so far
 (the figures are then left for the resumed sweep) and ``resume=True`` skips the keys already in
@@ -257,7 +258,23 @@ def sweep_figures(out: FsPath, rows: Sequence[dict[str, str]], params: Sequence[
     return {
         "grid.png": save_figure(plot_panels(traces, titles=labels), out / "grid.png"),
         "overlay.png": save_figure(plot_trajectories(traces, labels=labels), out / "overlay.png"),
+        "index.html": _sweep_viewers(out, traces, labels),
     }
+
+
+def _sweep_viewers(out: FsPath, traces: Sequence[Any], labels: Sequence[str]) -> FsPath:
+    """``runs/<i>.html`` (a viewer per run, from its saved trace) and ``index.html``."""
+    from groundnav.viz.html import write_html, write_index
+
+    (out / "runs").mkdir(exist_ok=True)
+    rows = []
+    for i, (tr, label) in enumerate(zip(traces, labels, strict=True)):
+        write_html(tr, out / "runs" / f"{i}.html", title=f"{tr.name}: {label}")
+        m = tr.summary()
+        rows.append({"href": f"runs/{i}.html", "name": label, "outcome": m.get("outcome"),
+                     "time": m.get("time"), "path_length": m.get("path_length"),
+                     "min_clearance": m.get("min_clearance")})
+    return write_index(out / "index.html", f"sweep: {traces[0].name}", rows)
 
 
 # --------------------------------------------------------------------------- all DWA params

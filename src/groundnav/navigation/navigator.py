@@ -467,17 +467,29 @@ class _Run:
         self.pose, self.twist = new_pose, cmd
         best = getattr(evaluation, "best_trajectory", None)
         predicted = best if best is not None else np.asarray([new_pose.as_array()])
-        samples = None
+        samples = critics = None
         if self.rec.record_samples and evaluation is not None and hasattr(evaluation, "cost"):
             samples = (evaluation.trajectories, evaluation.cost)
+            critics = self._critic_record(evaluation)
         self.rec.step(new_pose.as_array(), (cmd.v, cmd.omega), clear, ms, sub,
-                      self.mgr.queue(), predicted, samples)
+                      self.mgr.queue(), predicted, samples, critics)
         if clear <= 0.0:
             reason = (f"collision at t={self.t + dt:.1f} s near ({new_pose.x:.2f}, "
                       f"{new_pose.y:.2f}) (footprint clearance {clear:.3f} m)")
             if self.stopping:
                 reason += "; DWA had no admissible trajectory and was braking"
             raise _Finished(Outcome.COLLISION, reason)
+
+    def _critic_record(self, evaluation: Any) -> dict | None:
+        """The chosen index, critic weights and per-critic scores of an evaluation (for the
+        HTML viewer's per-critic breakdown), or None when the evaluation has none."""
+        scores = getattr(evaluation, "scores", None)
+        if not isinstance(scores, dict):
+            return None
+        weights = {str(c.name): float(c.weight)
+                   for c in getattr(self.controller, "critics", ()) if hasattr(c, "weight")}
+        return {"chosen": int(getattr(evaluation, "chosen", -1)), "weights": weights,
+                "scores": {str(k): np.asarray(v, dtype=float) for k, v in scores.items()}}
 
     # 6. progress and recovery
     def check_progress(self, cmd: Twist) -> None:

@@ -85,7 +85,9 @@ class Trace:
     sensed (-1: never). ``global_paths`` lists ``(step, points)`` for the initial plan and every
     replan; ``subgoals[k]`` is the sub-goal DWA steered to at step k and ``subgoal_queue[k]`` the
     remaining ones. ``predicted[k]`` is DWA's chosen trajectory (T, 3); ``samples[k]``, when
-    recorded, holds (trajectories (K, T, 3), total cost (K,)) of all sampled trajectories.
+    recorded, holds (trajectories (K, T, 3), total cost (K,)) of all sampled trajectories and
+    ``sample_critics[k]`` why: ``{"chosen": i, "weights": {critic: w}, "scores": {critic: (K,)
+    unweighted score}}`` (None for a step a recovery behaviour drove).
 
     Header fields: ``dt`` (s), ``start`` (x, y, yaw) in m and rad, ``goal`` (m),
     ``goal_tolerance``, ``robot_radius`` and ``obstacle_radius`` (m), ``robot_rect`` (length,
@@ -117,6 +119,7 @@ class Trace:
     subgoal_queue: list[np.ndarray] = field(default_factory=list)
     predicted: list[np.ndarray] = field(default_factory=list)
     samples: list[tuple[np.ndarray, np.ndarray] | None] = field(default_factory=list)
+    sample_critics: list[dict | None] = field(default_factory=list)
     events: list[Event] = field(default_factory=list)
     metrics: Metrics | None = None
     step_ms: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -314,8 +317,10 @@ class TraceRecorder:
         queue: np.ndarray,
         predicted: np.ndarray,
         samples: tuple[np.ndarray, np.ndarray] | None = None,
+        critics: dict | None = None,
     ) -> None:
-        """Record one control step: the new state, its wall time (ms) and what steered it."""
+        """Record one control step: the new state, its wall time (ms) and what steered it
+        (``samples`` and ``critics`` are kept only when recording samples)."""
         self.state(pose, twist, clearance)
         self.step_ms.append(float(step_ms))
         self.subgoals.append(np.asarray(subgoal, dtype=float))
@@ -323,6 +328,7 @@ class TraceRecorder:
         self.trace.predicted.append(predicted)
         if self.record_samples:
             self.trace.samples.append(samples)
+            self.trace.sample_critics.append(critics)
 
     def finish(
         self,
