@@ -1,4 +1,4 @@
-"""The ``groundnav`` command line: plan, run, sweep, bench, scenarios, demo.
+"""The ``groundnav`` command line: plan, run, sweep, tune, bench, scenarios, demo.
 
 One module per command (:mod:`~groundnav.cli.plan`, :mod:`~groundnav.cli.run`, ...) and one
 shared module (:mod:`~groundnav.cli.common`). Every command turns a
@@ -14,7 +14,7 @@ from typing import Annotated
 
 import typer
 
-from groundnav.cli import bench, demo, plan, run, scenarios, sweep
+from groundnav.cli import bench, demo, plan, run, scenarios, sweep, tune
 from groundnav.cli.common import XYCommand
 
 __all__ = ["app", "main"]
@@ -52,6 +52,7 @@ app.command("run", cls=XYCommand)(run.run)
 app.command("scenarios")(scenarios.scenarios)
 app.command("demo")(demo.demo)
 app.command("sweep")(sweep.sweep)
+app.command("tune")(tune.tune)
 app.add_typer(bench.app, name="bench")
 
 
