@@ -1,11 +1,18 @@
-"""Progress checker, oscillation detector and recovery ladder."""
+"""Progress checker, oscillation and circling detectors, behaviours and the recovery ladder."""
 
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
+import numpy as np
+import pytest
+
+from groundnav.geometry import Pose
 from groundnav.navigation.recovery import (
     LADDER,
+    CirclingDetector,
+    FaceSubgoal,
     OscillationDetector,
     ProgressChecker,
     RecoveryLadder,
@@ -50,3 +57,43 @@ def test_ladder_escalates_then_exhausts() -> None:
     assert lad.next() is None
     lad.reset()
     assert lad.next().name == LADDER[0]
+
+
+def _orbit(cd: CirclingDetector, centre, radius, sub, goal, loops, n=200, clockwise=False):
+    """Drive ``loops`` loops round ``centre``; the step at which the detector fired (or None)."""
+    sign = -1.0 if clockwise else 1.0
+    for k, a in enumerate(np.linspace(0.0, sign * 2 * math.pi * loops, n)):
+        xy = (centre[0] + radius * math.cos(a), centre[1] + radius * math.sin(a))
+        if cd.update(xy, a + sign * math.pi / 2, sub, goal):
+            return k
+    return None
+
+
+@pytest.mark.parametrize("clockwise", [False, True])
+def test_circling_fires_after_one_loop_round_the_goal(clockwise: bool) -> None:
+    # orbit the goal at 1 m: the distance never falls, the heading turns a full loop
+    k = _orbit(CirclingDetector(0.5), (0.0, 0.0), 1.0, (0.0, 0.0), (0.0, 0.0), 1.5,
+               n=150, clockwise=clockwise)
+    assert k is not None and abs(k - 100) <= 2  # 2 pi of the 3 pi happen at step ~100
+
+
+def test_circling_quiet_while_approaching_or_turning_less_than_a_loop() -> None:
+    cd = CirclingDetector(0.5)
+    # a spiral closing in on the goal: progress every half loop
+    for k, a in enumerate(np.linspace(0.0, 6 * math.pi, 300)):
+        r = 6.0 - 5.0 * k / 299
+        assert not cd.update((r * math.cos(a), r * math.sin(a)), a + math.pi / 2,
+                             (0.0, 0.0), (0.0, 0.0))
+    # three quarters of a loop without progress
+    assert _orbit(CirclingDetector(0.5), (5.0, 0.0), 1.0, (20.0, 0.0), (20.0, 0.0), 0.75) is None
+
+
+def test_face_subgoal_turns_towards_the_subgoal_for_the_bearing() -> None:
+    limits = SimpleNamespace(max_yaw_rate=0.5, max_delta_yaw_rate=1.0)
+    ctx = SimpleNamespace(t=3.0, pose=Pose(0.0, 0.0, 0.0), robot=SimpleNamespace(limits=limits),
+                          subgoal=lambda: np.array([0.0, -2.0]))
+    ov = FaceSubgoal().start(ctx)
+    assert ov.twist.v == 0.0 and ov.twist.omega == -0.5  # the sub-goal is to the right
+    assert ov.until == pytest.approx(3.0 + (math.pi / 2) / 0.5 + 0.5 / 1.0)
+    ctx.subgoal = lambda: np.array([2.0, 0.01])
+    assert FaceSubgoal().start(ctx) is None  # already facing it

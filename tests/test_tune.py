@@ -1,4 +1,4 @@
-"""``groundnav tune``: ranges, objectives, a resumable study, outputs that reproduce the best run."""
+"""``groundnav tune``: ranges, objectives, a resumable study, outputs reproducing the best run."""
 
 from __future__ import annotations
 

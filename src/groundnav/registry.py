@@ -184,6 +184,7 @@ RECOVERIES = Registry(
     {
         "back_up": "groundnav.navigation.recovery:BackUp.from_scenario",
         "clear": "groundnav.navigation.recovery:ClearSensed.from_scenario",
+        "face_subgoal": "groundnav.navigation.recovery:FaceSubgoal.from_scenario",
         "replan": "groundnav.navigation.recovery:Replan.from_scenario",
         "rotate": "groundnav.navigation.recovery:Rotate.from_scenario",
         "skip_subgoal": "groundnav.navigation.recovery:SkipSubgoal.from_scenario",

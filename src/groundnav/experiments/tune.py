@@ -274,7 +274,7 @@ def tune(
                           (run_fn, target.scenarios[k], k, dict(t.params)))
                      for t in batch for k in keys]
             got: dict[str, Any] = {}
-            completed = drive(tasks, lambda key, res: got.__setitem__(key, res), executor=ex)
+            completed = drive(tasks, got.__setitem__, executor=ex)
             if not completed:
                 for t in batch:
                     study.tell(t, state=states.FAIL)
@@ -351,11 +351,12 @@ def write_outputs(result: TuneResult, out: FsPath, target: TuneTarget,
 
         sc = target.base_yaml.with_overrides(dict(result.best_params))
         data = sc.model_dump(mode="json", exclude_defaults=False)
-        (out / "best.yaml").write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=None), encoding="utf-8")
+        text = yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
+        (out / "best.yaml").write_text(text, encoding="utf-8")
         files["best.yaml"] = str(out / "best.yaml")
     if any(r["state"] == "complete" for r in result.trials):
-        from groundnav.viz.tuning import plot_history, plot_importance
         from groundnav.viz.plot import save_figure
+        from groundnav.viz.tuning import plot_history, plot_importance
 
         files["history.png"] = str(save_figure(plot_history(result), out / "history.png"))
         if importance:

@@ -16,7 +16,8 @@ sequence of small steps of :class:`_Run`:
 4. **command**: the local planner picks a command towards the current sub-goal, or an active
    recovery behaviour overrides it;
 5. **move**: the robot moves (unicycle model) and the true world checks the motion for collision;
-6. **progress**: no progress (or oscillation) escalates through the recovery ladder.
+6. **progress**: no progress (or oscillation) escalates through the recovery ladder; a full
+   loop without nearing the sub-goal (orbiting) turns the robot to face it.
 
 The run ends when the goal is within ``goal_tolerance`` (reached), on collision, at ``max_time``
 (timeout), when the recovery ladder is exhausted (stuck) or when no global path exists
@@ -44,6 +45,8 @@ from groundnav.grid import OccupancyGrid
 from groundnav.navigation.build import Parts, build
 from groundnav.navigation.mapping import LiveMap
 from groundnav.navigation.recovery import (
+    CirclingDetector,
+    FaceSubgoal,
     OscillationDetector,
     Override,
     ProgressChecker,
@@ -143,6 +146,7 @@ class _Run:
         self.ladder = RecoveryLadder(parts.behaviours)
         self.progress = ProgressChecker(self.nav.stuck_distance, self.nav.stuck_time)
         self.oscillation = OscillationDetector()
+        self.circling = CirclingDetector(self.nav.stuck_distance)
         self.rec = TraceRecorder(self._trace_header(), record_samples)
         self.local_obs = self._local_obstacles()
 
@@ -501,6 +505,10 @@ class _Run:
         no_progress = self.progress.stuck(self.xy, tn)
         if self.progress.progressed:
             self.ladder.reset()
+        circling = self.circling.update(self.xy, self.pose.yaw, self.mgr.current(), self.goal)
+        if circling and nav.recovery and not (no_progress or osc):
+            self._break_orbit(tn)
+            return
         if not (no_progress or osc):
             return
         stalled = f"no progress of {nav.stuck_distance:g} m in {nav.stuck_time:g} s"
@@ -518,6 +526,18 @@ class _Run:
         self.override = behaviour.start(self)
         self.progress.reset(self.xy, tn)
         self.oscillation.reset()
+        self.circling.reset()  # a turn in place is not an orbit
+
+    def _break_orbit(self, tn: float) -> None:
+        """The robot looped round without nearing its sub-goal: turn to face it (outside the
+        ladder, which is for a robot that stopped making progress)."""
+        self.circling.reset()
+        self.t = tn
+        self.override = FaceSubgoal().start(self)
+        if self.override is not None:
+            self.rec.recoveries += 1
+            self.rec.event(tn, "recovery", "face_subgoal (circling: a full loop without "
+                                           "nearing the sub-goal)")
 
     # ------------------------------------------------------------------ RecoveryContext
     def subgoal(self) -> np.ndarray:

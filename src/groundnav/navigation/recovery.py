@@ -20,7 +20,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from groundnav.geometry import Pose, Twist
+from groundnav.geometry import Pose, Twist, wrap_angle
 from groundnav.registry import DEFAULT_RECOVERIES, RECOVERIES
 from groundnav.robot import RobotModel
 
@@ -147,6 +147,77 @@ class OscillationDetector:
         return sign_flips >= self.flips
 
 
+@dataclass
+class CirclingDetector:
+    """Circling when the robot has turned a full loop (net heading change of ``turns`` x 2 pi in
+    one direction) without getting ``distance`` m closer to its sub-goal or to the goal.
+
+    A DWA that keeps its speed up while the goal lies inside its turning circle orbits the goal
+    forever while the progress checker sees it moving: this catches that. ``distance`` m of
+    approach to the current sub-goal (measured from where it became the sub-goal: a look-ahead
+    sub-goal slides along the path) or to the final goal starts the count again.
+
+    Parameters
+    ----------
+    distance : float
+        Approach (m) that counts as progress.
+    turns : float
+        Loops (net, in one direction) that count as circling.
+
+    Examples
+    --------
+    >>> cd = CirclingDetector(distance=0.5)
+    >>> goal = (10.0, 0.0)
+    >>> # orbit a point 3 m away from the goal: the distance to it never falls by 0.5 m
+    >>> seen = [cd.update((3 + math.cos(a), math.sin(a)), a + math.pi / 2, goal, goal)
+    ...         for a in np.linspace(0, 2.2 * math.pi, 60)]
+    >>> seen.index(True) > 50, cd.update((9.0, 0.0), 0.0, goal, goal)
+    (True, False)
+    """
+
+    distance: float = 0.5
+    turns: float = 1.0
+    _sub: tuple[float, float] | None = None
+    _sub_ref: float = math.inf
+    _goal_ref: float = math.inf
+    _turned: float = 0.0
+    _yaw: float | None = None
+
+    def reset(self) -> None:
+        """Start counting again."""
+        self._sub, self._sub_ref, self._goal_ref = None, math.inf, math.inf
+        self._turned, self._yaw = 0.0, None
+
+    def update(self, xy: tuple[float, float], yaw: float, subgoal: Any, goal: Any) -> bool:
+        """Record one pose and say whether the robot is circling.
+
+        Parameters
+        ----------
+        xy : tuple of float
+            Robot position (m).
+        yaw : float
+            Robot heading (rad).
+        subgoal, goal : (x, y)
+            The current sub-goal and the final goal (m).
+
+        Returns
+        -------
+        bool
+        """
+        sub = (float(subgoal[0]), float(subgoal[1]))
+        d_sub = math.hypot(sub[0] - xy[0], sub[1] - xy[1])
+        d_goal = math.hypot(float(goal[0]) - xy[0], float(goal[1]) - xy[1])
+        if sub != self._sub:
+            self._sub, self._sub_ref = sub, d_sub
+        if d_sub <= self._sub_ref - self.distance or d_goal <= self._goal_ref - self.distance \
+                or self._yaw is None:
+            self._sub_ref, self._goal_ref, self._turned = d_sub, d_goal, 0.0
+        else:
+            self._turned += wrap_angle(yaw - self._yaw)
+        self._yaw = float(yaw)
+        return abs(self._turned) >= 2.0 * math.pi * self.turns
+
+
 class RecoveryContext(Protocol):
     """What a behaviour may read and do: the navigator's run implements it."""
 
@@ -269,6 +340,34 @@ class Rotate:
         sign = 1.0 if math.sin(bearing) >= 0 else -1.0
         return Override(self.name, Twist(0.0, sign * ctx.robot.limits.max_yaw_rate),
                         ctx.t + self.duration, reversible=True)
+
+
+@dataclass(frozen=True)
+class FaceSubgoal:
+    """Turn in place until the robot faces its sub-goal (the rotate-to-heading of Regulated
+    Pure Pursuit, as a recovery): breaks an orbit, since the controller then starts slow and
+    pointed at the sub-goal. The turn is checked like every override (reversed or stopped when
+    it would hit something the robot knows)."""
+
+    name: str = "face_subgoal"
+
+    @classmethod
+    def from_scenario(cls, scenario: Any) -> FaceSubgoal:
+        """The behaviour with its defaults (the scenario sets nothing for it)."""
+        return cls()
+
+    def start(self, ctx: RecoveryContext) -> Override | None:
+        """An in-place turn towards the sub-goal for as long as the bearing needs at
+        ``max_yaw_rate`` (plus the time to stop turning), or None when already facing it."""
+        sub = ctx.subgoal()
+        bearing = wrap_angle(math.atan2(sub[1] - ctx.pose.y, sub[0] - ctx.pose.x)
+                             - ctx.pose.yaw)
+        lim = ctx.robot.limits
+        if abs(bearing) < 0.1:
+            return None
+        duration = abs(bearing) / lim.max_yaw_rate + lim.max_yaw_rate / lim.max_delta_yaw_rate
+        return Override(self.name, Twist(0.0, math.copysign(lim.max_yaw_rate, bearing)),
+                        ctx.t + duration)
 
 
 @dataclass(frozen=True)
