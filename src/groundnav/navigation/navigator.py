@@ -54,6 +54,7 @@ from groundnav.navigation.subgoals import SubgoalManager
 from groundnav.planning import GlobalPlanner
 from groundnav.planning.path import Path
 from groundnav.scenarios.scenario import Scenario
+from groundnav.sim.scan import DEFAULT_BEAMS, ScanGeometry, cast_scan
 from groundnav.sim.trace import Outcome, Trace, TraceRecorder
 
 
@@ -88,6 +89,9 @@ class Navigator:
     record_samples : bool
         Keep every step's sampled trajectories and costs in the trace (for the animation's
         cost-coloured fan; costs memory).
+    record_scan : bool
+        Keep every step's laser scan of the true world (``scan_beams`` beams over the full
+        circle, up to the sensor range; see :mod:`groundnav.sim.scan`) in ``trace.scans``.
 
     Examples
     --------
@@ -104,22 +108,110 @@ class Navigator:
         global_planner: GlobalPlanner | None = None,
         local_planner: LocalPlanner | None = None,
         record_samples: bool = False,
+        record_scan: bool = False,
+        scan_beams: int = DEFAULT_BEAMS,
     ) -> None:
         self.scenario = scenario
         self.record_samples = record_samples
+        self.scan = ScanGeometry.full_circle(scan_beams, scenario.sensor.range) if (
+            record_scan) else None
         self.parts: Parts = build(scenario, global_planner=global_planner,
                                   local_planner=local_planner)
 
     def run(self) -> Trace:
         """Run the scenario to its outcome and return everything recorded."""
-        return _Run(self.scenario, self.parts, self.record_samples).execute()
+        return _Run(self.scenario, self.parts, self.record_samples, self.scan).execute()
+
+    def stepper(self) -> RunStepper:
+        """The run, advanced one control step at a time by the caller (see RunStepper)."""
+        return RunStepper(_Run(self.scenario, self.parts, self.record_samples, self.scan))
+
+
+class RunStepper:
+    """One run advanced from outside, step by step, through the same steps as ``run()``.
+
+    ``begin()`` checks the start and plans; each ``advance()`` is one control step, either the
+    navigator's own (controller, recovery ladder) or, with ``command``, that twist limited to the
+    dynamic window (one step of the acceleration limits within the speed limits) and no recovery
+    ladder: the caller is in control. ``trace`` is None until the run ends with an Outcome.
+    Stepping with ``command=None`` throughout gives exactly ``Navigator.run()``'s trace.
+    """
+
+    def __init__(self, run: _Run) -> None:
+        self._run = run
+        self.trace: Trace | None = None
+
+    @property
+    def done(self) -> bool:
+        """Whether the run has ended (``trace`` holds it)."""
+        return self.trace is not None
+
+    @property
+    def pose(self) -> Pose:
+        return self._run.pose
+
+    @property
+    def twist(self) -> Twist:
+        return self._run.twist
+
+    @property
+    def time(self) -> float:
+        """Sim time (s) of the next step's start."""
+        return self._run.steps_done * self._run.dt
+
+    @property
+    def dt(self) -> float:
+        return self._run.dt
+
+    @property
+    def goal(self) -> np.ndarray:
+        return self._run.goal
+
+    @property
+    def parts(self) -> Parts:
+        return self._run.parts
+
+    @property
+    def controller(self) -> LocalPlanner:
+        """The local planner of the next steps (replace it with :meth:`set_controller`)."""
+        return self._run.controller
+
+    def set_controller(self, controller: LocalPlanner) -> None:
+        """Steer the next steps with ``controller`` (reset first), e.g. new DWA parameters."""
+        controller.reset()
+        self._run.controller = controller
+        self._run.stop_hint = _accepts(controller.command, "stop_at_goal")
+
+    def window(self) -> tuple[float, float, float, float]:
+        """The dynamic window (v_min, v_max, omega_min, omega_max) of the next step."""
+        lim, tw, dt = self._run.robot.limits, self._run.twist, self._run.dt
+        dv, dw = lim.max_accel * dt, lim.max_delta_yaw_rate * dt
+        return (max(lim.min_speed, tw.v - dv), min(lim.max_speed, tw.v + dv),
+                max(-lim.max_yaw_rate, tw.omega - dw), min(lim.max_yaw_rate, tw.omega + dw))
+
+    def begin(self) -> Trace | None:
+        """Start the run (the start check and first plan); the trace if that ended it."""
+        self.trace = self._run.begin()
+        return self.trace
+
+    def advance(self, command: Twist | None = None) -> Trace | None:
+        """One control step (see the class docstring); the trace once the run has ended."""
+        if self.trace is None:
+            if command is not None:
+                lo_v, hi_v, lo_w, hi_w = self.window()
+                command = Twist(float(np.clip(command.v, lo_v, hi_v)),
+                                float(np.clip(command.omega, lo_w, hi_w)))
+            self.trace = self._run.advance(command)
+        return self.trace
 
 
 class _Run:
     """The state of one run and its steps; also the context recovery behaviours act on."""
 
-    def __init__(self, scenario: Scenario, parts: Parts, record_samples: bool) -> None:
+    def __init__(self, scenario: Scenario, parts: Parts, record_samples: bool,
+                 scan: ScanGeometry | None = None) -> None:
         self.sc, self.parts = scenario, parts
+        self.scan = scan
         self.nav = scenario.navigation
         self.robot = parts.robot
         self.dt = parts.dt
@@ -144,7 +236,11 @@ class _Run:
         self.progress = ProgressChecker(self.nav.stuck_distance, self.nav.stuck_time)
         self.oscillation = OscillationDetector()
         self.rec = TraceRecorder(self._trace_header(), record_samples)
+        self.rec.trace.scan_geometry = scan
         self.local_obs = self._local_obstacles()
+        self.max_steps = int(math.ceil(self.nav.max_time / self.dt - 1e-9))
+        self.steps_done = 0
+        self.mgr: SubgoalManager | None = None
 
     # ------------------------------------------------------------------ set-up and end
     def _trace_header(self) -> Trace:
@@ -170,13 +266,37 @@ class _Run:
 
     def execute(self) -> Trace:
         """Run to the outcome (see the module docstring for the steps)."""
+        trace = self.begin()
+        while trace is None:
+            trace = self.advance()
+        return trace
+
+    def begin(self) -> Trace | None:
+        """Reset the controller, check the start, plan; the trace if that ended the run."""
         self.controller.reset()
         try:
             self._start()
             self.mgr = self._subgoal_manager()
-            self._loop()
         except _Finished as end:
             return self._finish(end.outcome, end.reason)
+        return self._after_step()
+
+    def advance(self, command: Twist | None = None) -> Trace | None:
+        """One control step (``command`` replaces the controller and the recovery ladder);
+        the trace if the run ended."""
+        try:
+            self._step(self.steps_done, command)
+        except _Finished as end:
+            return self._finish(end.outcome, end.reason)
+        self.steps_done += 1
+        return self._after_step()
+
+    def _after_step(self) -> Trace | None:
+        """End the run once max_time is used up (reached if the last step got there)."""
+        if self.steps_done < self.max_steps:
+            return None
+        if self._at_goal():
+            return self._finish(Outcome.REACHED, "goal reached")
         return self._finish(Outcome.TIMEOUT,
                             f"goal not reached within max_time={self.nav.max_time:g} s")
 
@@ -234,21 +354,19 @@ class _Run:
     def xy(self) -> tuple[float, float]:
         return (self.pose.x, self.pose.y)
 
-    def _loop(self) -> None:
-        max_steps = int(math.ceil(self.nav.max_time / self.dt - 1e-9))
-        for k in range(max_steps):
-            self.k, self.t = k, k * self.dt
-            t0 = time.perf_counter()
-            newly = self.sense()
-            self.replan_if_needed(newly)
-            sub = self.update_subgoals()
-            if self._at_goal():
-                raise _Finished(Outcome.REACHED, "goal reached")
-            cmd, evaluation = self.command(sub)
-            self.move(cmd, evaluation, sub, t0)
-            self.check_progress(cmd)
+    def _step(self, k: int, external: Twist | None = None) -> None:
+        """Control step ``k``: sense, replan, sub-goals, command, move, progress."""
+        self.k, self.t = k, k * self.dt
+        t0 = time.perf_counter()
+        newly = self.sense()
+        self.replan_if_needed(newly)
+        sub = self.update_subgoals()
         if self._at_goal():
             raise _Finished(Outcome.REACHED, "goal reached")
+        cmd, evaluation = self.command(sub) if external is None else (external, None)
+        self.move(cmd, evaluation, sub, t0)
+        if external is None:
+            self.check_progress(cmd)
 
     def _at_goal(self) -> bool:
         return float(np.hypot(*(self.goal - self.xy))) <= self.nav.goal_tolerance
@@ -460,7 +578,10 @@ class _Run:
     # 5. move
     def move(self, cmd: Twist, evaluation: Any, sub: np.ndarray, t0: float) -> None:
         """Step the robot, check the motion against the true world, record the step."""
-        dt = self.dt
+        dt, w = self.dt, self.parts.world
+        if self.scan is not None:  # the scan taken from the pose this step started at
+            self.rec.scan(cast_scan(self.scan, self.pose.as_array(), w.points,
+                                    w.obstacle_radius, w.grid, w.segments))
         new_pose = self.robot.step(self.pose, cmd, dt)
         clear = float(self.parts.world.motion_clearance(self.pose, cmd, dt, self.robot))
         ms = (time.perf_counter() - t0) * 1e3

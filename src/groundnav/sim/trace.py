@@ -11,6 +11,7 @@ from pathlib import Path as FsPath
 import numpy as np
 
 from groundnav.geometry import point_to_polyline_distance
+from groundnav.sim.scan import ScanGeometry
 
 
 class Outcome(str, enum.Enum):
@@ -86,6 +87,8 @@ class Trace:
     replan; ``subgoals[k]`` is the sub-goal DWA steered to at step k and ``subgoal_queue[k]`` the
     remaining ones. ``predicted[k]`` is DWA's chosen trajectory (T, 3); ``samples[k]``, when
     recorded, holds (trajectories (K, T, 3), total cost (K,)) of all sampled trajectories.
+    ``scans[k]``, when recorded, is the laser scan (ranges in m, ``inf``: no return) taken at
+    step k from ``poses[k]`` with the beams of ``scan_geometry``.
 
     Header fields: ``dt`` (s), ``start`` (x, y, yaw) in m and rad, ``goal`` (m),
     ``goal_tolerance``, ``robot_radius`` and ``obstacle_radius`` (m), ``robot_rect`` (length,
@@ -120,6 +123,8 @@ class Trace:
     events: list[Event] = field(default_factory=list)
     metrics: Metrics | None = None
     step_ms: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    scan_geometry: ScanGeometry | None = None
+    scans: list[np.ndarray] = field(default_factory=list)
 
     @property
     def steps(self) -> int:
@@ -297,6 +302,10 @@ class TraceRecorder:
     def global_path(self, step: int, points: np.ndarray) -> None:
         """Record a global path adopted at ``step`` (the first one is the initial plan)."""
         self.trace.global_paths.append((step, np.array(points, dtype=float, copy=True)))
+
+    def scan(self, ranges: np.ndarray) -> None:
+        """Record the laser scan of the current step (taken before it moves)."""
+        self.trace.scans.append(np.asarray(ranges, dtype=float))
 
     def state(self, pose: np.ndarray, twist: tuple[float, float], clearance: float) -> None:
         """Record a pose (x, y, yaw), the twist (v, omega) that led to it and its clearance."""
