@@ -150,9 +150,10 @@ PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif",
                  ".webp")
 ANIMATION_SUFFIXES = (".gif", ".mp4")
 TRACE_SUFFIXES = (".npz",)
+BAG_SUFFIXES = (".mcap",)
 #: The suffixes each kind of output file may have (``folder`` outputs have none).
 OUTPUT_SUFFIXES = {"plot": PLOT_SUFFIXES, "animation": ANIMATION_SUFFIXES,
-                   "trace": TRACE_SUFFIXES}
+                   "trace": TRACE_SUFFIXES, "bag": BAG_SUFFIXES}
 #: The longest file or folder name (bytes) common file systems (ext4, APFS, NTFS) accept.
 MAX_NAME_BYTES = 255
 
@@ -253,6 +254,17 @@ def check_outputs(plot: FsPath | None = None, animate: FsPath | None = None,
     check_output_path("--save-trace", trace, "trace")
     if animate is not None and animate.suffix.lower() == ".mp4":
         check_mp4()
+
+
+def check_bag(path: FsPath | None) -> None:
+    """Refuse an unusable ``--bag`` path, or a bag when the optional ros extra is missing."""
+    if path is None:
+        return
+    import importlib.util
+
+    if importlib.util.find_spec("rosbags") is None:
+        raise ConfigError("--bag needs the optional extra ros: pip install 'groundnav[ros]'")
+    check_output_path("--bag", path, "bag")
 
 
 def check_mp4() -> None:

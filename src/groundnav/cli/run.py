@@ -9,6 +9,7 @@ from typing import Annotated, Any
 import typer
 
 from groundnav.cli.common import (
+    check_bag,
     check_finite,
     check_outputs,
     check_scenario_arg,
@@ -92,6 +93,11 @@ def run(
         bool, typer.Option("--show-samples", help="Draw all sampled trajectories, by cost.")
     ] = False,
     save_trace: Annotated[FsPath | None, typer.Option(help="Save the trace (.npz).")] = None,
+    bag: Annotated[
+        FsPath | None,
+        typer.Option(help="Write a rosbag2 MCAP file (/map, /plan, /cmd_vel, /odom, /tf, /scan, "
+                          "/local_plan; /candidates with --show-samples). Needs groundnav[ros]."),
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the run summary as JSON.")] = False,
 ) -> None:
     """Run a navigation scenario (DWA, optionally following a global path).
@@ -102,6 +108,7 @@ def run(
     from groundnav.scenarios import get_scenario
 
     check_outputs(plot, animate, save_trace)
+    check_bag(bag)
     check_scenario_arg(scenario)
     sc = get_scenario(scenario)
     over = run_overrides(set_, start, goal, follow_global, waypoint_stride, subgoal_mode,
@@ -117,9 +124,10 @@ def run(
     if over:
         sc = sc.with_overrides(over)
 
-    from groundnav.navigation.navigator import run as run_scenario
+    from groundnav.navigation.navigator import Navigator
 
-    trace = run_scenario(sc, record_samples=show_samples and animate is not None)
+    trace = Navigator(sc, record_samples=show_samples and (animate is not None or bag is not None),
+                      record_scan=bag is not None).run()
     summary = trace.summary()
     if as_json:
         typer.echo(json.dumps(summary))
@@ -135,6 +143,11 @@ def run(
     if save_trace:
         trace.save(save_trace)
         note(f"wrote {save_trace}", as_json)
+    if bag:
+        from groundnav.ros.bag import write_bag
+
+        write_bag(trace, bag)
+        note(f"wrote {bag}", as_json)
     if plot:
         from groundnav.viz.plot import plot_run, save_figure
 

@@ -156,6 +156,15 @@ class Trace:
             for k, v in self.metrics.as_dict().items()
         }
 
+    def to_bag(self, path: str | FsPath, costmap: object | None = None) -> FsPath:
+        """Write the run as a rosbag2 MCAP file (see :func:`groundnav.ros.bag.write_bag`; needs
+        the optional extra ``ros``). Record scans (``record_scan``) for ``/scan`` and samples
+        for ``/candidates``."""
+        import importlib
+
+        # the ROS layer sits above the simulation: reach it by name, not by an upward import
+        return importlib.import_module("groundnav.ros.bag").write_bag(self, path, costmap)
+
     def save(self, path: str | FsPath) -> None:
         """Write the trace to a compressed ``.npz`` (arrays) with a JSON header.
 
