@@ -5,6 +5,11 @@ from dicts shaped like their ROS 2 messages (no dependency); :mod:`groundnav.ros
 run as an MCAP bag with the optional ``rosbags`` library (``pip install 'groundnav[ros]'``).
 """
 
+from __future__ import annotations
+
+from pathlib import Path
+
+from groundnav.costmap import Costmap
 from groundnav.ros.messages import (
     BASE_FRAME,
     MAP_FRAME,
@@ -28,6 +33,7 @@ from groundnav.ros.messages import (
     twist_msg,
     yaw_from_quaternion,
 )
+from groundnav.sim.trace import Trace
 
 __all__ = [
     "BASE_FRAME", "MAP_FRAME", "ODOM_FRAME", "costmap_msg", "from_laser_scan_msg",
@@ -38,8 +44,8 @@ __all__ = [
 ]
 
 
-def write_bag(*args, **kwargs):  # noqa: ANN002, ANN003 - the signature is bag.write_bag's
-    """:func:`groundnav.ros.bag.write_bag` (imported on first use)."""
+def write_bag(trace: Trace, path: str | Path, costmap: Costmap | None = None) -> Path:
+    """:func:`groundnav.ros.bag.write_bag` (rosbags is imported on first use)."""
     from groundnav.ros.bag import write_bag as _write
 
-    return _write(*args, **kwargs)
+    return _write(trace, path, costmap)
