@@ -192,5 +192,14 @@ RECOVERIES = Registry(
     },
 )
 
+#: Trace exporters: ``writer(trace, path, **options) -> path`` (``Trace.to_bag`` uses "bag").
+#: The writers live in the output layer; naming them here lets the simulation layer offer them
+#: without an upward import.
+EXPORTERS = Registry(
+    "trace exporter",
+    "groundnav.exporters",
+    {"bag": "groundnav.ros.bag:write_bag"},
+)
+
 #: The recovery ladder a scenario gets by default (move_base / Nav2 style escalation).
 DEFAULT_RECOVERIES = ("replan", "rotate", "back_up", "skip_subgoal")

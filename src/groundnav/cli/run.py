@@ -9,6 +9,7 @@ from typing import Annotated, Any
 import typer
 
 from groundnav.cli.common import (
+    check_bag,
     check_finite,
     check_output_path,
     check_outputs,
@@ -97,6 +98,11 @@ def run(
         FsPath | None,
         typer.Option(help="Write an interactive viewer (one self-contained .html file)."),
     ] = None,
+    bag: Annotated[
+        FsPath | None,
+        typer.Option(help="Write a rosbag2 MCAP file (/map, /plan, /cmd_vel, /odom, /tf, /scan, "
+                          "/local_plan; /candidates with --show-samples). Needs groundnav[ros]."),
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the run summary as JSON.")] = False,
 ) -> None:
     """Run a navigation scenario (DWA, optionally following a global path).
@@ -108,6 +114,7 @@ def run(
 
     check_outputs(plot, animate, save_trace)
     check_output_path("--html", html, "html")
+    check_bag(bag)
     check_scenario_arg(scenario)
     sc = get_scenario(scenario)
     over = run_overrides(set_, start, goal, follow_global, waypoint_stride, subgoal_mode,
@@ -123,10 +130,10 @@ def run(
     if over:
         sc = sc.with_overrides(over)
 
-    from groundnav.navigation.navigator import run as run_scenario
+    from groundnav.navigation.navigator import Navigator
 
-    trace = run_scenario(sc, record_samples=html is not None
-                         or (show_samples and animate is not None))
+    samples = html is not None or (show_samples and (animate is not None or bag is not None))
+    trace = Navigator(sc, record_samples=samples, record_scan=bag is not None).run()
     summary = trace.summary()
     if as_json:
         typer.echo(json.dumps(summary))
@@ -142,6 +149,11 @@ def run(
     if save_trace:
         trace.save(save_trace)
         note(f"wrote {save_trace}", as_json)
+    if bag:
+        from groundnav.ros.bag import write_bag
+
+        write_bag(trace, bag)
+        note(f"wrote {bag}", as_json)
     if plot:
         from groundnav.viz.plot import plot_run, save_figure
 
