@@ -18,6 +18,7 @@ from typing import Any, Protocol, runtime_checkable
 
 from groundnav.errors import ConfigError
 from groundnav.grid import OccupancyGrid
+from groundnav.planning.dstar_lite import DStarLite, DStarLitePlanner
 from groundnav.planning.path import Path
 from groundnav.planning.planners import AStar, Dijkstra
 from groundnav.registry import PLANNERS
@@ -26,6 +27,8 @@ __all__ = [
     "GRID_PLANNERS",
     "PLANNERS",
     "AStar",
+    "DStarLite",
+    "DStarLitePlanner",
     "Dijkstra",
     "GlobalPlanner",
     "Path",
@@ -52,7 +55,8 @@ class GlobalPlanner(Protocol):
 
 
 #: The grid planners ``plan(..., planner=NAME)`` configures from keyword options.
-GRID_PLANNERS: dict[str, type[AStar] | type[Dijkstra]] = {"astar": AStar, "dijkstra": Dijkstra}
+GRID_PLANNERS: dict[str, type[AStar] | type[Dijkstra] | type[DStarLitePlanner]] = {
+    "astar": AStar, "dijkstra": Dijkstra, "dstar-lite": DStarLitePlanner}
 
 
 def register_planner(name: str, factory: Callable[..., GlobalPlanner], *,
@@ -114,13 +118,13 @@ def grid_planner(
     robot_radius: float = 0.0,
     connectivity: int = 8,
     corner_cutting: bool = False,
-) -> AStar | Dijkstra:
-    """Grid planner instance from keyword options; ``weight`` is ignored by ``"dijkstra"``.
+) -> AStar | Dijkstra | DStarLitePlanner:
+    """Grid planner instance from keyword options; ``weight`` is used by ``"astar"`` only.
 
     Parameters
     ----------
     planner : str
-        ``"astar"`` or ``"dijkstra"`` (the keys of ``GRID_PLANNERS``).
+        ``"astar"``, ``"dijkstra"`` or ``"dstar-lite"`` (the keys of ``GRID_PLANNERS``).
     weight : float
         A* heuristic weight, finite and >= 0.
     robot_radius : float
@@ -146,7 +150,8 @@ def grid_planner(
     >>> grid_planner("rrt")
     Traceback (most recent call last):
     ...
-    groundnav.errors.ConfigError: planner must be one of ['astar', 'dijkstra'], got 'rrt'
+    groundnav.errors.ConfigError: planner must be one of ['astar', 'dijkstra', 'dstar-lite'], \
+got 'rrt'
     """
     cls = GRID_PLANNERS.get(planner) if isinstance(planner, str) else None
     if cls is None:

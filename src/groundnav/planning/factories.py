@@ -18,6 +18,7 @@ from typing import Any
 
 from groundnav.errors import GoalOccupied, NoPathFound, StartOccupied
 from groundnav.grid import OccupancyGrid
+from groundnav.planning.dstar_lite import DStarLitePlanner
 from groundnav.planning.path import Path
 from groundnav.planning.planners import AStar, Dijkstra
 from groundnav.scenarios.scenario import Scenario
@@ -43,7 +44,7 @@ class PreferClearance:
 
     Parameters
     ----------
-    planner : AStar or Dijkstra
+    planner : AStar, Dijkstra or DStarLitePlanner
         The grid planner at the robot's own radius.
     margin : float
         Extra inflation (m) preferred beyond ``planner.robot_radius``; >= 0.
@@ -52,13 +53,13 @@ class PreferClearance:
         resolution each), for maps whose obstacles are cells.
     """
 
-    planner: AStar | Dijkstra
+    planner: AStar | Dijkstra | DStarLitePlanner
     margin: float
     cell_diagonals: float = 0.0
 
     @property
     def name(self) -> str:
-        """The wrapped planner's name (``"astar"`` or ``"dijkstra"``)."""
+        """The wrapped planner's name (``"astar"``, ``"dijkstra"``, ...)."""
         return self.planner.name
 
     def plan(self, grid: OccupancyGrid, start: Any, goal: Any) -> Path:
@@ -88,15 +89,22 @@ class PreferClearance:
         >>> wide.plan(grid, (1.5, 1.5), (3.5, 3.5)).cells.tolist()
         [[1, 1], [2, 2], [3, 3]]
         """
-        extra = self.margin + self.cell_diagonals * math.sqrt(2.0) * grid.resolution
-        wide = replace(self.planner, robot_radius=self.planner.robot_radius + extra)
+        wide = replace(self.planner, robot_radius=self.radii(grid.resolution)[0])
         try:
             return wide.plan(grid, start, goal)
         except (NoPathFound, StartOccupied, GoalOccupied):
             return self.planner.plan(grid, start, goal)
 
+    def radii(self, resolution: float) -> tuple[float, float]:
+        """(preferred, fallback) inflation radii in m on a grid of ``resolution`` m."""
+        extra = self.margin + self.cell_diagonals * math.sqrt(2.0) * resolution
+        return self.planner.robot_radius + extra, self.planner.robot_radius
 
-def _wrap(planner: AStar | Dijkstra, scenario: Scenario) -> AStar | Dijkstra | PreferClearance:
+
+_Planner = AStar | Dijkstra | DStarLitePlanner
+
+
+def _wrap(planner: _Planner, scenario: Scenario) -> _Planner | PreferClearance:
     margin = scenario.global_planner.inflation_margin
     cells = 1.0 if scenario.map.file is not None else 0.0
     return PreferClearance(planner, margin, cells) if margin > 0 or cells > 0 else planner
@@ -143,4 +151,29 @@ def dijkstra(scenario: Scenario) -> Dijkstra | PreferClearance:
     gp = scenario.global_planner
     base = Dijkstra(robot_radius=planning_radius(scenario), connectivity=gp.connectivity,
                     corner_cutting=gp.corner_cutting)
+    return _wrap(base, scenario)
+
+
+def dstar_lite(scenario: Scenario) -> DStarLitePlanner | PreferClearance:
+    """D* Lite (one-shot) with ``global_planner.connectivity`` and ``corner_cutting``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Validated scenario; the planner inflates by :func:`planning_radius` (m).
+
+    Returns
+    -------
+    DStarLitePlanner or PreferClearance
+        Wrapped when the scenario asks for an inflation margin or uses a map file.
+
+    Examples
+    --------
+    >>> from groundnav.scenarios.scenario import get_scenario
+    >>> dstar_lite(get_scenario("subgoal-12x12"))
+    DStarLitePlanner(connectivity=8, corner_cutting=False, robot_radius=0.5)
+    """
+    gp = scenario.global_planner
+    base = DStarLitePlanner(robot_radius=planning_radius(scenario), connectivity=gp.connectivity,
+                            corner_cutting=gp.corner_cutting)
     return _wrap(base, scenario)

@@ -1,0 +1,299 @@
+"""D* Lite: incremental shortest paths for a robot whose map changes as it drives.
+
+S. Koenig and M. Likhachev, "D* Lite", AAAI 2002 (the optimised version, their Figure 4). The
+search runs backwards from the goal and keeps its ``g`` / ``rhs`` values between queries: after
+cells change, only the vertices whose cost-to-goal changed and that matter for the current start
+are expanded again; moving the start only adds ``h(old start, new start)`` to the key modifier
+``km``. Each answer is an optimal path on the current grid, of the same cost as a fresh A*.
+
+Complexity: the first query expands about as many vertices as A* (a backward A*); a later one
+expands the vertices whose cost changed in the region the heuristic still points to, usually a
+small fraction of a fresh search; in the worst case (a change that reroutes everything) it costs
+a full search plus the heap's log factor. Memory: two floats, a heap slot and a position per
+cell, for the lifetime of the object. Use it when one goal is kept while the map changes a little
+between queries (a robot sensing obstacles on its way); use A* for one-off queries.
+
+:class:`DStarLite` is the incremental object (on an already inflated grid, cells in, Path out);
+:class:`DStarLitePlanner` is the same search as a one-shot registered global planner
+(``global_planner.type: dstar-lite``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from groundnav.errors import ConfigError, GoalOccupied, NoPathFound, OutOfBounds, StartOccupied
+from groundnav.grid import OccupancyGrid
+from groundnav.planning import _dstar as k
+from groundnav.planning.path import Path
+from groundnav.planning.planners import (
+    _cell_arg,
+    _GridPlanner,
+    _world_point,
+    check_connectivity,
+    check_corner_cutting,
+    run_query,
+)
+
+NAME = "dstar-lite"
+
+
+class DStarLite:
+    """One D* Lite search towards ``goal_cell`` on a grid whose blocked cells may change.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        The grid searched as is (pass the inflated grid): occupied cells are blocked. Copied;
+        later changes arrive through :meth:`update`.
+    goal_cell : pair of int
+        (row, col) of the goal.
+    connectivity : int
+        4 or 8.
+    corner_cutting : bool
+        Allow diagonal steps past a blocked orthogonal neighbour.
+    goal_xy : pair of float, optional
+        World point the paths end at (default: the goal cell's centre).
+
+    Raises
+    ------
+    ConfigError
+        If an option or the goal cell is malformed.
+    OutOfBounds
+        If the goal cell is outside the grid.
+
+    Examples
+    --------
+    >>> grid = OccupancyGrid.from_ascii(["....", "....", "...."])
+    >>> search = DStarLite(grid, (2, 3))
+    >>> round(search.plan((0, 0)).cost, 4)  # 1 + 2 sqrt(2)
+    3.8284
+    >>> search.update([(1, 1), (1, 2)], True)
+    >>> round(search.plan((0, 0)).cost, 4), search.expanded > 0
+    (5.0, True)
+    """
+
+    def __init__(self, grid: OccupancyGrid, goal_cell: Any, *, connectivity: int = 8,
+                 corner_cutting: bool = False, goal_xy: Any = None) -> None:
+        self.connectivity = check_connectivity(connectivity)
+        self.corner_cutting = check_corner_cutting(corner_cutting)
+        self.grid = grid
+        rows, cols = grid.shape
+        self.goal_cell = self._in_bounds("goal", _cell_arg("goal_cell", goal_cell))
+        self.goal_xy = (grid.cell_to_world(*self.goal_cell) if goal_xy is None
+                        else _world_point("goal", goal_xy))
+        self._w = cols + 2
+        blocked = np.ones((rows + 2, cols + 2), dtype=np.bool_)
+        blocked[1:-1, 1:-1] = grid.occupied
+        self._blocked = blocked.reshape(-1)
+        n = self._blocked.size
+        self._g = np.empty(n)
+        self._rhs = np.empty(n)
+        self._hk1 = np.empty(n)
+        self._hk2 = np.empty(n)
+        self._hn = np.empty(n, dtype=np.int64)
+        self._pos = np.full(n, -1, dtype=np.int64)
+        self._meta = np.zeros(1, dtype=np.int64)
+        self._order = np.empty(n, dtype=np.int64)
+        self._out = np.empty(n, dtype=np.int64)
+        self._moves = k.moves(self._w, grid.resolution)
+        self._goal = self._flat(self.goal_cell)
+        self._last: int | None = None  # the start of the previous query (None: not searched)
+        self._km = 0.0
+        #: Vertices expanded by the last :meth:`plan` call, and by all of them.
+        self.expanded = 0
+        self.total_expanded = 0
+
+    # ------------------------------------------------------------------ helpers
+    def _in_bounds(self, name: str, cell: tuple[int, int]) -> tuple[int, int]:
+        rows, cols = self.grid.shape
+        if not (0 <= cell[0] < rows and 0 <= cell[1] < cols):
+            raise OutOfBounds(f"{name} cell {cell} is outside the map of {rows} x {cols} cells "
+                              f"(rows 0..{rows - 1}, cols 0..{cols - 1})")
+        return cell
+
+    def _flat(self, cell: tuple[int, int]) -> int:
+        return (cell[0] + 1) * self._w + cell[1] + 1
+
+    def _args(self) -> tuple[Any, ...]:
+        off, off_r, off_c, cost = self._moves
+        return (self.grid.resolution, self.connectivity == 8, self.connectivity, off, off_r,
+                off_c, cost, self.corner_cutting)
+
+    def blocked(self, cell: Any) -> bool:
+        """Whether ``cell`` (row, col) is blocked in the search's current grid."""
+        r, c = _cell_arg("cell", cell)
+        return bool(self._blocked[self._flat(self._in_bounds("cell", (r, c)))])
+
+    # ------------------------------------------------------------------ the interface
+    def update(self, changed_cells: Any, new_occupied: Any) -> None:
+        """Set the cells ``changed_cells`` ((K, 2) int rows and columns) to ``new_occupied``
+        (one bool, or K bools) and repair the search around them (no search runs yet).
+
+        Raises
+        ------
+        ConfigError
+            If the cells are not (K, 2) integers or ``new_occupied`` does not match them.
+        OutOfBounds
+            If a cell is outside the grid.
+        """
+        cells = np.asarray(changed_cells)
+        if cells.size == 0:
+            return
+        if cells.ndim != 2 or cells.shape[1] != 2 or not np.issubdtype(cells.dtype, np.integer):
+            raise ConfigError(f"changed_cells must be (K, 2) integer (row, col) pairs, got an "
+                              f"array of shape {cells.shape} and dtype {cells.dtype}")
+        occ = np.broadcast_to(np.asarray(new_occupied), (len(cells),))
+        if occ.dtype != np.bool_:
+            raise ConfigError(f"new_occupied must be a bool or {len(cells)} bools, got dtype "
+                              f"{occ.dtype}")
+        rows, cols = self.grid.shape
+        bad = (cells[:, 0] < 0) | (cells[:, 0] >= rows) | (cells[:, 1] < 0) | (cells[:, 1] >= cols)
+        if bad.any():
+            self._in_bounds("changed", tuple(int(v) for v in cells[np.argmax(bad)]))
+        flat = (cells[:, 0].astype(np.int64) + 1) * self._w + cells[:, 1] + 1
+        differs = self._blocked[flat] != occ
+        flat, occ = flat[differs], occ[differs]
+        if flat.size == 0:
+            return
+        self._blocked[flat] = occ
+        if self._last is None:
+            return
+        res, octile, nk, off, off_r, off_c, cost, corner = self._args()
+        k.cells_changed(flat, self._blocked, self._g, self._rhs, self._hk1, self._hk2, self._hn,
+                        self._pos, self._meta, self._goal, self._last, self._km, self._w, res,
+                        octile, nk, off, off_r, off_c, cost, corner)
+
+    def plan(self, start_cell: Any, *, start_xy: Any = None) -> Path:
+        """The optimal path from ``start_cell`` (row, col) to the goal on the current grid.
+
+        ``start_xy`` (a world point in the start cell) replaces the first point of the path
+        (default: the cell's centre). ``Path.expanded`` counts the vertices this call expanded.
+
+        Raises
+        ------
+        OutOfBounds
+            If the start cell is outside the grid.
+        StartOccupied, GoalOccupied
+            If the start or goal cell is blocked.
+        NoPathFound
+            If they are not connected.
+        """
+        s_cell = self._in_bounds("start", _cell_arg("start_cell", start_cell))
+        s = self._flat(s_cell)
+        if self._blocked[s]:
+            raise StartOccupied(f"start cell {s_cell} is blocked in the searched grid")
+        if self._blocked[self._goal]:
+            raise GoalOccupied(f"goal cell {self.goal_cell} is blocked in the searched grid")
+        res, octile, nk, off, off_r, off_c, cost, corner = self._args()
+        h_args = (self._g, self._rhs, self._hk1, self._hk2, self._hn, self._pos, self._meta)
+        if self._last is None:
+            k.initialize(*h_args, self._goal, s, self._w, res, octile)
+        elif s != self._last:
+            r0, c0 = divmod(self._last, self._w)
+            r1, c1 = divmod(s, self._w)
+            dr, dc = abs(r0 - r1), abs(c0 - c1)
+            self._km += res * (dr + dc if not octile else
+                               max(dr, dc) + (math.sqrt(2.0) - 1.0) * min(dr, dc))
+        self._last = s
+        expanded, _ = k.compute_shortest_path(self._blocked, *h_args, self._goal, s, self._km,
+                                              self._w, res, octile, nk, off, off_r, off_c,
+                                              cost, corner, self._order)
+        self.expanded = int(expanded)
+        self.total_expanded += self.expanded
+        if not math.isfinite(self._rhs[s]):
+            raise NoPathFound(f"no path from start cell {s_cell} to goal cell {self.goal_cell}: "
+                              f"they are not connected ({self.expanded} cells explored)")
+        n, length = k.extract_path(self._blocked, self._g, s, self._goal, nk, off, off_r,
+                                   off_c, cost, corner, self._out)
+        if n < 0:  # the theorem says this cannot happen; fail loudly rather than loop
+            raise NoPathFound(f"D* Lite lost its path from start cell {s_cell} (g {self._g[s]})")
+        sxy = self.grid.cell_to_world(*s_cell) if start_xy is None else start_xy
+        return self._path(self._out[:n], float(length), sxy)
+
+    def _path(self, flat: np.ndarray, cost: float, start_xy: Any) -> Path:
+        g, w = self.grid, self._w
+        rows, cols = np.divmod(flat, w)
+        cells = np.column_stack([rows - 1, cols - 1]).astype(np.int64)
+        sxy = tuple(float(v) for v in start_xy)
+        if len(cells) == 1 and sxy != tuple(self.goal_xy):
+            cells = np.repeat(cells, 2, axis=0)
+        points = (cells[:, ::-1] + 0.5) * g.resolution + np.asarray(g.origin, dtype=float)
+        points[0] = sxy
+        points[-1] = self.goal_xy
+        ne = min(self.expanded, len(self._order))
+        er, ec = np.divmod(self._order[:ne], w)
+        explored = np.column_stack([er - 1, ec - 1]).astype(np.int64)
+        for a in (points, cells, explored):
+            a.setflags(write=False)
+        return Path(points=points, cells=cells, cost=cost, expanded=self.expanded,
+                    explored=explored, planner=NAME, weight=1.0)
+
+
+@dataclass(frozen=True)
+class DStarLitePlanner(_GridPlanner):
+    """D* Lite as a one-shot global planner: ``plan(grid, start, goal) -> Path``.
+
+    Same options, checks, errors and costs as :class:`~groundnav.planning.AStar`; the search
+    runs on ``grid.inflated(robot_radius)``. A start or goal inside the inflation zone (free on
+    the raw grid, blocked once inflated) is left to the A* phase search of ``run_query`` (D*
+    Lite searches the inflated grid only), whose ``Path.notes`` say how the path leaves or
+    reaches the zone (``expanded`` then counts A*'s nodes). For replanning keep a
+    :class:`DStarLite` instead (``navigation.replanner: dstar-lite``).
+
+    Examples
+    --------
+    >>> grid = OccupancyGrid.from_ascii(["....", ".##.", "...."])
+    >>> path = DStarLitePlanner().plan(grid, (0.5, 0.5), (3.5, 2.5))
+    >>> path.cost, path.planner
+    (5.0, 'dstar-lite')
+    """
+
+    name = NAME
+
+    @property
+    def heuristic_weight(self) -> float:
+        """1: D* Lite is optimal (its heuristic is never weighted)."""
+        return 1.0
+
+    def plan(self, grid: OccupancyGrid, start: Any, goal: Any) -> Path:
+        """Path from world point ``start`` (x, y) to ``goal`` (x, y), in m (see AStar.plan)."""
+        sxy = _world_point("start", start)
+        gxy = _world_point("goal", goal)
+        return self._query(grid, grid.world_to_cell(*sxy), grid.world_to_cell(*gxy), sxy, gxy,
+                           "point")
+
+    def plan_cells(self, grid: OccupancyGrid, start_cell: Any, goal_cell: Any) -> Path:
+        """Path between cells (row, col), ending at their centres (see AStar.plan_cells)."""
+        s = _cell_arg("start_cell", start_cell)
+        g = _cell_arg("goal_cell", goal_cell)
+        sxy, gxy = (grid.cell_to_world(*c) if grid.in_bounds(*c) else (math.nan, math.nan)
+                    for c in (s, g))
+        return self._query(grid, s, g, sxy, gxy, "cell")
+
+    def _query(self, grid: OccupancyGrid, s: tuple[int, int], g: tuple[int, int],
+               sxy: tuple[float, float], gxy: tuple[float, float], what: str) -> Path:
+        inflated = grid.inflated(self.robot_radius)
+        plain = (s != g and grid.in_bounds(*s) and grid.in_bounds(*g)
+                 and not inflated.occupied[s] and not inflated.occupied[g])
+        if not plain:  # errors, a trivial query or an end in the inflation zone
+            return run_query(grid, s, g, sxy, gxy, what=what, **self._kwargs())
+        search = DStarLite(inflated, g, connectivity=self.connectivity,
+                           corner_cutting=self.corner_cutting, goal_xy=gxy)
+        try:
+            return search.plan(s, start_xy=sxy)
+        except NoPathFound:
+            def where(name: str, cell: tuple[int, int], xy: tuple[float, float]) -> str:
+                return f"cell {cell}" if what == "cell" else f"({xy[0]:g}, {xy[1]:g}) (cell {cell})"
+
+            raise NoPathFound(
+                f"no path from start {where('start', s, sxy)} to goal {where('goal', g, gxy)}: "
+                f"they are not connected under robot_radius={self.robot_radius:g} m, "
+                f"connectivity={self.connectivity}, corner_cutting={self.corner_cutting} "
+                f"({search.expanded} cells explored)"
+            ) from None
+
