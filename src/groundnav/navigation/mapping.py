@@ -57,6 +57,8 @@ class LiveMap:
     1
     >>> int(live.inflated.occupied.sum()), bool(live.grid.occupied[2, 2])
     (5, True)
+    >>> live.changed.tolist()
+    [[1, 2], [2, 1], [2, 2], [2, 3], [3, 2]]
     """
 
     def __init__(self, grid: OccupancyGrid, radius: float) -> None:
@@ -64,12 +66,17 @@ class LiveMap:
         self.grid = grid
         self.inflated = grid.inflated(self.radius)
         self._disc = disc_offsets(self.radius, grid.resolution)
+        #: (K, 2) int (row, col) of the inflated cells the last :meth:`add` turned occupied
+        #: (what an incremental planner such as D* Lite must be told).
+        self.changed = np.zeros((0, 2), dtype=np.int64)
 
     def add(self, points: np.ndarray) -> int:
         """Mark the cells holding ``points`` ((N, 2) m) occupied and inflate around them.
 
-        Points outside the map are ignored. Returns how many cells became occupied.
+        Points outside the map are ignored. Returns how many cells became occupied;
+        :attr:`changed` lists the inflated cells that did.
         """
+        self.changed = np.zeros((0, 2), dtype=np.int64)
         g = self.grid
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
         r, c = g.world_to_cell(pts[:, 0], pts[:, 1])
@@ -85,7 +92,10 @@ class LiveMap:
         rr = (cells[:, None, 0] + self._disc[None, :, 0]).ravel()
         cc = (cells[:, None, 1] + self._disc[None, :, 1]).ravel()
         inside = (rr >= 0) & (rr < g.rows) & (cc >= 0) & (cc < g.cols)
-        infl[rr[inside], cc[inside]] = True
+        rr, cc = rr[inside], cc[inside]
+        fresh = ~infl[rr, cc]
+        self.changed = np.unique(np.column_stack([rr[fresh], cc[fresh]]), axis=0)
+        infl[rr, cc] = True
         self.grid = OccupancyGrid(occ, g.resolution, g.origin, g.unknown)
         self.inflated = OccupancyGrid(infl, g.resolution, g.origin, g.unknown)
         if self.radius > 0:  # planners asking the new grid for this inflation get it for free

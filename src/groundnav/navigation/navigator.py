@@ -50,6 +50,11 @@ from groundnav.navigation.recovery import (
     RecoveryLadder,
     override_command,
 )
+from groundnav.navigation.replanning import (
+    EXPANDED_EVENT,
+    IncrementalReplanner,
+    require_grid_planner,
+)
 from groundnav.navigation.subgoals import SubgoalManager
 from groundnav.planning import GlobalPlanner
 from groundnav.planning.path import Path
@@ -109,6 +114,8 @@ class Navigator:
         self.record_samples = record_samples
         self.parts: Parts = build(scenario, global_planner=global_planner,
                                   local_planner=local_planner)
+        if scenario.navigation.replanner == "dstar-lite":
+            require_grid_planner(self.parts.global_planner)
 
     def run(self) -> Trace:
         """Run the scenario to its outcome and return everything recorded."""
@@ -135,6 +142,8 @@ class _Run:
         self.sensed = np.full(len(parts.unknown), -1, dtype=int)  # first step each was sensed
         self.active = np.zeros(len(parts.unknown), dtype=bool)  # sensed and not cleared
         self.map = LiveMap(parts.grid, parts.inflation_radius) if parts.grid is not None else None
+        self.replanner = self._replanner()
+        self.plan_work = 0  # nodes expanded by the plans of the current replan
         self.path: Path | None = None
         self.initial_plan: Path | None = None
         self.override: Override | None = None
@@ -147,6 +156,12 @@ class _Run:
         self.local_obs = self._local_obstacles()
 
     # ------------------------------------------------------------------ set-up and end
+    def _replanner(self) -> IncrementalReplanner | None:
+        """The D* Lite search kept for the run (``navigation.replanner: dstar-lite``)."""
+        if self.nav.replanner != "dstar-lite":
+            return None
+        return IncrementalReplanner(self.parts.global_planner, self.parts.grid, self.sc.goal)
+
     def _trace_header(self) -> Trace:
         sc, p, robot = self.sc, self.parts, self.robot
         rect = (robot.length, robot.width) if robot.shape == "rectangle" else None
@@ -269,6 +284,8 @@ class _Run:
             self.rec.event(self.t, "sensed", f"{newly.size} unknown obstacle(s) sensed")
             if self.map is not None:
                 self.map.add(p.unknown[newly])
+            if self.replanner is not None:
+                self.replanner.add(p.unknown[newly])
             self.local_obs = self._local_obstacles()
         return newly
 
@@ -325,9 +342,28 @@ class _Run:
             self.mgr.set_path(path.points)
 
     def _plan(self, xy: tuple[float, float]) -> Path:
-        return self.parts.global_planner.plan(self.grid, xy, self.sc.goal)
+        """A global path from ``xy``; adds the nodes it expanded to ``plan_work``."""
+        if self.replanner is not None:
+            try:
+                return self.replanner.plan(self.grid, xy)
+            finally:
+                self.plan_work += self.replanner.last_expanded
+        path = self.parts.global_planner.plan(self.grid, xy, self.sc.goal)
+        self.plan_work += path.expanded
+        return path
 
     def _replan(self, why: str, ahead: tuple[float, float] | None = None) -> Path | None:
+        """:meth:`_replan_once`, recording the nodes its plans expanded (an
+        ``EXPANDED_EVENT``; a failed full search's nodes are not known, so not counted)."""
+        self.plan_work = 0
+        try:
+            return self._replan_once(why, ahead)
+        finally:
+            kind = self.nav.replanner
+            self.rec.event(self.t, EXPANDED_EVENT,
+                           f"{self.plan_work} nodes expanded ({kind}, {why})")
+
+    def _replan_once(self, why: str, ahead: tuple[float, float] | None = None) -> Path | None:
         """A new global path from the robot, or None to keep the old one.
 
         A moving robot cannot stop where it is: the search starts from ``ahead``, the point it
@@ -539,6 +575,8 @@ class _Run:
             if self.map is not None:
                 self.map = LiveMap(p.grid, p.inflation_radius)
                 self.map.add(p.unknown[self.active])
+            if self.replanner is not None:
+                self.replanner.reset(p.grid, p.unknown[self.active])
             self.local_obs = self._local_obstacles()
             self.rec.event(self.t, "clear", f"forgot {forget.size} sensed obstacle(s) out of "
                                             "view")

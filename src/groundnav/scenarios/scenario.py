@@ -288,6 +288,8 @@ class NavigationSpec(BaseModel):
 
     Ranges: distances (lookahead, tolerances, stuck_distance) up to 1000 m; times (max_time,
     replan_period, stuck_time) up to one day, 86400 s; waypoint_stride up to 1,000,000.
+    ``replanner``: ``full`` plans every replan from scratch; ``dstar-lite`` keeps one D* Lite
+    search alive for the run and repairs it with the cells the sensor changed.
     """
 
     model_config = _STRICT
@@ -302,6 +304,7 @@ class NavigationSpec(BaseModel):
     replan_on_block: bool = True
     replan_period: float | None = Field(None, gt=0, le=MAX_TIME, description="s, up to 86400")
     replan_margin: float = Field(0.1, ge=0, lt=1)
+    replanner: Literal["full", "dstar-lite"] = "full"
     stuck_distance: float = Field(0.5, gt=0, le=MAX_DISTANCE, description="m, up to 1000")
     stuck_time: float = Field(10.0, gt=0, le=MAX_TIME, description="s, up to 86400")
     recovery: bool = True

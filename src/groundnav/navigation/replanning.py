@@ -1,0 +1,182 @@
+"""Incremental replanning (``navigation.replanner: dstar-lite``): one D* Lite search per run.
+
+Full replanning searches the whole route again whenever the sensor blocks the path. With
+``dstar-lite`` the navigator keeps a :class:`~groundnav.planning.dstar_lite.DStarLite` towards
+the goal alive for the run, tells it which inflated cells the sensor changed (kept incrementally
+by a :class:`~groundnav.navigation.mapping.LiveMap` at the search's own radius) and asks it
+again from wherever the robot now is; the answer has the cost of a fresh search on the current
+map.
+
+The configured planner keeps its meaning: a planner wrapped in
+:class:`~groundnav.planning.factories.PreferClearance` gets two searches, at the preferred
+(wider) radius and at the plain one, tried in that order as the wrapper does. D* Lite searches
+the inflated grid only, so a start or goal inside the inflation zone (a robot driving close to
+an obstacle) is handed to the configured planner's full search, whose escape rules apply; the
+expansions of every attempt are counted.
+
+Every replan records an event of kind :data:`EXPANDED_EVENT` (with either replanner), which
+:func:`replan_expansions` reads back for reports.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from groundnav.errors import ConfigError, GoalOccupied, NoPathFound, StartOccupied
+from groundnav.grid import OccupancyGrid
+from groundnav.navigation.mapping import LiveMap
+from groundnav.planning.dstar_lite import DStarLite
+from groundnav.planning.factories import PreferClearance
+from groundnav.planning.path import Path
+
+#: Trace event kind recording the nodes one replan expanded: "N nodes expanded (...)".
+EXPANDED_EVENT = "replan_expanded"
+
+
+def replan_expansions(trace: Any) -> list[int]:
+    """Nodes expanded by each replan of a run (initial plan excluded), from its events.
+
+    Examples
+    --------
+    >>> from groundnav.sim.trace import Event
+    >>> class T: events = [Event(1.0, EXPANDED_EVENT, "12 nodes expanded (full, blocked)")]
+    >>> replan_expansions(T())
+    [12]
+    """
+    return [int(e.message.split()[0]) for e in trace.events if e.kind == EXPANDED_EVENT]
+
+
+def require_grid_planner(planner: Any) -> None:
+    """ConfigError unless ``planner`` is a grid planner D* Lite can stand in for."""
+    base = planner.planner if isinstance(planner, PreferClearance) else planner
+    if not all(hasattr(base, a) for a in ("robot_radius", "connectivity", "corner_cutting")):
+        what = "global_planner.type none" if planner is None else type(planner).__name__
+        raise ConfigError(
+            "navigation.replanner 'dstar-lite' needs a grid global planner (astar, dijkstra, "
+            f"dstar-lite), got {what}; use navigation.replanner: full")
+
+
+def _search_options(planner: Any, resolution: float) -> tuple[tuple[float, ...], int, bool]:
+    """Inflation radii (preferred first), connectivity and corner cutting of ``planner``."""
+    require_grid_planner(planner)
+    base = planner.planner if isinstance(planner, PreferClearance) else planner
+    radius = float(base.robot_radius)
+    connectivity, corner = int(base.connectivity), bool(base.corner_cutting)
+    if isinstance(planner, PreferClearance):
+        return planner.radii(resolution), connectivity, corner
+    return (radius,), connectivity, corner
+
+
+class IncrementalReplanner:
+    """D* Lite searches towards ``goal`` kept in step with the sensed obstacles.
+
+    Parameters
+    ----------
+    planner : GlobalPlanner
+        The configured grid planner (its radius, connectivity and corner rule are used; its
+        full search handles ends inside the inflation zone).
+    grid : OccupancyGrid
+        The map at the start of the run.
+    goal : pair of float
+        Goal (x, y) in m.
+
+    Raises
+    ------
+    ConfigError
+        If ``planner`` is not a grid planner.
+
+    Examples
+    --------
+    >>> import groundnav as gn
+    >>> from groundnav.navigation.build import build
+    >>> sc = gn.get_scenario("subgoal-12x12")
+    >>> parts = build(sc)
+    >>> rep = IncrementalReplanner(parts.global_planner, parts.grid, sc.goal)
+    >>> first = rep.plan(parts.grid, (1.0, 1.0))
+    >>> rep.add(parts.unknown)
+    >>> again = rep.plan(rep.grid, (1.0, 1.0))
+    >>> again.cost >= first.cost, rep.last_expanded < first.expanded
+    (True, True)
+    """
+
+    def __init__(self, planner: Any, grid: OccupancyGrid, goal: Any) -> None:
+        self.planner = planner
+        self.goal = (float(goal[0]), float(goal[1]))
+        self.radii, self.connectivity, self.corner_cutting = _search_options(
+            planner, grid.resolution)
+        self.maps = [LiveMap(grid, r) for r in self.radii]
+        self.searches: list[DStarLite] = []
+        gr, gc = grid.world_to_cell(*self.goal)
+        if grid.in_bounds(gr, gc):  # else every query goes to the planner, which reports it
+            self.searches = [
+                DStarLite(m.inflated, (int(gr), int(gc)), connectivity=self.connectivity,
+                          corner_cutting=self.corner_cutting, goal_xy=self.goal)
+                for m in self.maps
+            ]
+        #: Nodes expanded by the last :meth:`plan`, and how many plans the full search made.
+        self.last_expanded = 0
+        self.fallbacks = 0
+
+    @property
+    def grid(self) -> OccupancyGrid:
+        """The raw map with every added obstacle stamped in."""
+        return self.maps[0].grid
+
+    def add(self, points: np.ndarray) -> None:
+        """Stamp obstacle ``points`` ((N, 2) m) into the maps and tell the searches."""
+        for live, search in zip(self.maps, self.searches or [None] * len(self.maps),
+                                strict=True):
+            live.add(points)
+            if search is not None and live.changed.size:
+                search.update(live.changed, True)
+
+    def reset(self, grid: OccupancyGrid, points: np.ndarray) -> None:
+        """Rebuild the maps from ``grid`` plus ``points`` (obstacles were forgotten) and tell
+        the searches which inflated cells changed, in either direction."""
+        for i, r in enumerate(self.radii):
+            old = self.maps[i].inflated.occupied
+            live = LiveMap(grid, r)
+            live.add(points)
+            self.maps[i] = live
+            if self.searches:
+                new = live.inflated.occupied
+                cells = np.argwhere(old != new)
+                self.searches[i].update(cells, new[cells[:, 0], cells[:, 1]])
+
+    def plan(self, grid: OccupancyGrid, xy: tuple[float, float]) -> Path:
+        """A path from world point ``xy`` to the goal (see the module docstring).
+
+        ``grid`` is the navigator's raw map (the same obstacles as :attr:`grid`), for the
+        full-search fallback.
+
+        Raises
+        ------
+        PlanningError
+            As the configured planner would.
+        """
+        self.last_expanded = 0
+        r, c = self.grid.world_to_cell(*xy)
+        for search in self.searches if self.grid.in_bounds(r, c) else ():
+            if search.blocked((int(r), int(c))) or search.blocked(search.goal_cell):
+                break  # an end inside this level's inflation zone: the full search's rules
+            try:
+                path = search.plan((int(r), int(c)), start_xy=xy)
+            except NoPathFound:
+                self.last_expanded += search.expanded
+                continue
+            except (StartOccupied, GoalOccupied):  # pragma: no cover - checked just above
+                break
+            self.last_expanded += path.expanded
+            return path
+        else:
+            if self.searches and self.grid.in_bounds(r, c):
+                raise NoPathFound(
+                    f"no path from ({xy[0]:g}, {xy[1]:g}) to the goal ({self.goal[0]:g}, "
+                    f"{self.goal[1]:g}) on the current map (D* Lite, {self.last_expanded} "
+                    "nodes expanded)")
+        self.fallbacks += 1
+        path = self.planner.plan(grid, xy, self.goal)
+        self.last_expanded += path.expanded
+        return path
