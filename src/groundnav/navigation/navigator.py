@@ -53,6 +53,7 @@ from groundnav.navigation.recovery import (
 from groundnav.navigation.replanning import (
     EXPANDED_EVENT,
     IncrementalReplanner,
+    plan_counted,
     require_grid_planner,
 )
 from groundnav.navigation.subgoals import SubgoalManager
@@ -348,13 +349,17 @@ class _Run:
                 return self.replanner.plan(self.grid, xy)
             finally:
                 self.plan_work += self.replanner.last_expanded
-        path = self.parts.global_planner.plan(self.grid, xy, self.sc.goal)
-        self.plan_work += path.expanded
+        try:
+            path, work = plan_counted(self.parts.global_planner, self.grid, xy, self.sc.goal)
+        except PlanningError as exc:
+            self.plan_work += exc.expanded
+            raise
+        self.plan_work += work
         return path
 
     def _replan(self, why: str, ahead: tuple[float, float] | None = None) -> Path | None:
-        """:meth:`_replan_once`, recording the nodes its plans expanded (an
-        ``EXPANDED_EVENT``; a failed full search's nodes are not known, so not counted)."""
+        """:meth:`_replan_once`, recording the nodes its searches expanded, failed ones
+        included (an ``EXPANDED_EVENT``)."""
         self.plan_work = 0
         try:
             return self._replan_once(why, ahead)

@@ -14,8 +14,9 @@ the inflated grid only, so a start or goal inside the inflation zone (a robot dr
 an obstacle) is handed to the configured planner's full search, whose escape rules apply; the
 expansions of every attempt are counted.
 
-Every replan records an event of kind :data:`EXPANDED_EVENT` (with either replanner), which
-:func:`replan_expansions` reads back for reports.
+Every replan records an event of kind :data:`EXPANDED_EVENT` (with either replanner): the
+nodes all its searches expanded, failed ones included (:func:`plan_counted`);
+:func:`replan_expansions` reads them back for reports.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from groundnav.errors import ConfigError, GoalOccupied, NoPathFound, StartOccupied
+from groundnav.errors import ConfigError, GoalOccupied, NoPathFound, PlanningError, StartOccupied
 from groundnav.grid import OccupancyGrid
 from groundnav.navigation.mapping import LiveMap
 from groundnav.planning.dstar_lite import DStarLite
@@ -46,6 +47,22 @@ def replan_expansions(trace: Any) -> list[int]:
     [12]
     """
     return [int(e.message.split()[0]) for e in trace.events if e.kind == EXPANDED_EVENT]
+
+
+def plan_counted(planner: Any, grid: OccupancyGrid, start: Any, goal: Any) -> tuple[Path, int]:
+    """``planner.plan(grid, start, goal)`` and every node the query expanded, failed margin
+    searches included (:meth:`PreferClearance.plan_counted`). A PlanningError raised carries
+    the count in ``expanded`` (0 when the planner does not say)."""
+    counted = getattr(planner, "plan_counted", None)
+    try:
+        if counted is not None:
+            path, failed = counted(grid, start, goal)
+        else:
+            path, failed = planner.plan(grid, start, goal), 0
+    except PlanningError as exc:
+        exc.expanded = int(getattr(exc, "expanded", 0) or 0)
+        raise
+    return path, failed + int(path.expanded)
 
 
 def require_grid_planner(planner: Any) -> None:
@@ -172,11 +189,17 @@ class IncrementalReplanner:
             return path
         else:
             if self.searches and self.grid.in_bounds(r, c):
-                raise NoPathFound(
+                exc = NoPathFound(
                     f"no path from ({xy[0]:g}, {xy[1]:g}) to the goal ({self.goal[0]:g}, "
                     f"{self.goal[1]:g}) on the current map (D* Lite, {self.last_expanded} "
                     "nodes expanded)")
+                exc.expanded = self.last_expanded
+                raise exc
         self.fallbacks += 1
-        path = self.planner.plan(grid, xy, self.goal)
-        self.last_expanded += path.expanded
+        try:
+            path, work = plan_counted(self.planner, grid, xy, self.goal)
+        except PlanningError as exc:
+            self.last_expanded += exc.expanded
+            raise
+        self.last_expanded += work
         return path

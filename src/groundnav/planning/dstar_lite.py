@@ -206,8 +206,11 @@ class DStarLite:
         self.expanded = int(expanded)
         self.total_expanded += self.expanded
         if not math.isfinite(self._rhs[s]):
-            raise NoPathFound(f"no path from start cell {s_cell} to goal cell {self.goal_cell}: "
-                              f"they are not connected ({self.expanded} cells explored)")
+            exc = NoPathFound(f"no path from start cell {s_cell} to goal cell "
+                              f"{self.goal_cell}: they are not connected ({self.expanded} cells "
+                              "explored)")
+            exc.expanded = self.expanded
+            raise exc
         n, length = k.extract_path(self._blocked, self._g, s, self._goal, nk, off, off_r,
                                    off_c, cost, corner, self._out)
         if n < 0:  # the theorem says this cannot happen; fail loudly rather than loop
@@ -290,10 +293,11 @@ class DStarLitePlanner(_GridPlanner):
             def where(name: str, cell: tuple[int, int], xy: tuple[float, float]) -> str:
                 return f"cell {cell}" if what == "cell" else f"({xy[0]:g}, {xy[1]:g}) (cell {cell})"
 
-            raise NoPathFound(
+            exc = NoPathFound(
                 f"no path from start {where('start', s, sxy)} to goal {where('goal', g, gxy)}: "
                 f"they are not connected under robot_radius={self.robot_radius:g} m, "
                 f"connectivity={self.connectivity}, corner_cutting={self.corner_cutting} "
-                f"({search.expanded} cells explored)"
-            ) from None
+                f"({search.expanded} cells explored)")
+            exc.expanded = search.expanded
+            raise exc from None
 

@@ -89,11 +89,21 @@ class PreferClearance:
         >>> wide.plan(grid, (1.5, 1.5), (3.5, 3.5)).cells.tolist()
         [[1, 1], [2, 2], [3, 3]]
         """
+        return self.plan_counted(grid, start, goal)[0]
+
+    def plan_counted(self, grid: OccupancyGrid, start: Any, goal: Any) -> tuple[Path, int]:
+        """:meth:`plan` and the nodes a failed margin search expanded first (0 if none); a
+        NoPathFound raised carries both searches' nodes in ``expanded``."""
         wide = replace(self.planner, robot_radius=self.radii(grid.resolution)[0])
         try:
-            return wide.plan(grid, start, goal)
-        except (NoPathFound, StartOccupied, GoalOccupied):
-            return self.planner.plan(grid, start, goal)
+            return wide.plan(grid, start, goal), 0
+        except (NoPathFound, StartOccupied, GoalOccupied) as exc:
+            failed = int(getattr(exc, "expanded", 0))
+        try:
+            return self.planner.plan(grid, start, goal), failed
+        except NoPathFound as exc:
+            exc.expanded = failed + int(getattr(exc, "expanded", 0))
+            raise
 
     def radii(self, resolution: float) -> tuple[float, float]:
         """(preferred, fallback) inflation radii in m on a grid of ``resolution`` m."""

@@ -126,6 +126,12 @@ def _zone_notes(phases: np.ndarray, goal_inside: bool) -> dict[str, str]:
     return {"start": leaves, "goal": f"the path reaches it along {down} of decreasing clearance"}
 
 
+def _counted(exc: NoPathFound, expanded: int) -> NoPathFound:
+    """``exc`` with ``exc.expanded``: the nodes the failed search expanded (for reports)."""
+    exc.expanded = int(expanded)
+    return exc
+
+
 def run_query(
     grid: OccupancyGrid,
     start_cell: tuple[int, int],
@@ -193,12 +199,12 @@ def run_query(
                 if inside[name] and not search_zone(
                     *zone, rows, cols, cell, -1, 0.0, *model, approach=False
                 ).found:
-                    raise NoPathFound(f"{in_zone(name)} and {why}")
-        raise NoPathFound(
+                    raise _counted(NoPathFound(f"{in_zone(name)} and {why}"), res.expanded)
+        raise _counted(NoPathFound(
             f"no path from start {describe('start')} to goal {describe('goal')}: they are not "
             f"connected under robot_radius={robot_radius:g} m, connectivity={connectivity}, "
             f"corner_cutting={corner_cutting} ({res.expanded} cells explored)"
-        )
+        ), res.expanded)
     notes: list[str] = []
     if res.phases is not None:
         endings = _zone_notes(res.phases, inside["goal"])
