@@ -93,8 +93,7 @@ def subgoal() -> None:
 
 def cluttered(episodes: int, side: int, seed: int = 0) -> None:
     rng = np.random.default_rng(seed)
-    dstar, fresh, queries = [], [], 0
-    t_d = t_a = 0.0
+    dstar, fresh, t_d, t_a = [], [], [], []
     goal = (side - 1, side - 1)
     for _ in range(episodes):
         occ = rng.random((side, side)) < 0.25
@@ -116,30 +115,30 @@ def cluttered(episodes: int, side: int, seed: int = 0) -> None:
                 path = search.plan(robot)
             except NoPathFound:
                 path = None
-            t_d += time.perf_counter() - t0
+            t_d.append(time.perf_counter() - t0)
             t0 = time.perf_counter()
             try:
                 ref = AStar().plan_cells(OccupancyGrid(occ.copy()), robot, goal)
             except NoPathFound:
                 ref = None
-            t_a += time.perf_counter() - t0
+            t_a.append(time.perf_counter() - t0)
             assert (path is None) == (ref is None)
             if path is None:
                 break
             assert abs(path.cost - ref.cost) <= 1e-9 * ref.cost
             dstar.append(search.expanded)
             fresh.append(ref.expanded)
-            queries += 1
-    print(f"\ncluttered {side}x{side}, 25 % obstacles: {queries} identical replans "
+    print(f"\ncluttered {side}x{side}, 25 % obstacles: {len(dstar)} identical replans "
           f"(equal costs checked)")
-    if queries:
+    if dstar:
+        # median times: on a loaded machine a preempted query distorts a mean
+        ms_a, ms_d = 1e3 * statistics.median(t_a), 1e3 * statistics.median(t_d)
         print(f"  fresh A*   nodes per replan: mean {statistics.mean(fresh):.1f}, "
-              f"median {statistics.median(fresh):.0f}; {t_a * 1e3 / queries:.2f} ms")
+              f"median {statistics.median(fresh):.0f}; median {ms_a:.2f} ms")
         print(f"  D* Lite    nodes per replan: mean {statistics.mean(dstar):.1f}, "
-              f"median {statistics.median(dstar):.0f}; {t_d * 1e3 / queries:.2f} ms "
-              "(update + plan)")
-        print(f"  dstar-lite / fresh A*: {sum(dstar) / sum(fresh):.3f} nodes, "
-              f"{t_d / t_a:.3f} time")
+              f"median {statistics.median(dstar):.0f}; median {ms_d:.2f} ms (update + plan)")
+        print(f"  dstar-lite / fresh A*: {sum(dstar) / sum(fresh):.3f} nodes in total, "
+              f"{ms_d / ms_a:.3f} median time")
 
 
 def main() -> None:

@@ -220,3 +220,17 @@ def test_dstar_lite_replanner_needs_a_grid_planner() -> None:
     data["navigation"]["replanner"] = "incremental"
     with pytest.raises(ConfigError, match="replanner"):
         validate_dict(data, source="test")
+
+
+def test_failed_margin_searches_are_counted() -> None:
+    from groundnav.navigation.replanning import plan_counted
+    from groundnav.planning.factories import PreferClearance
+
+    grid = OccupancyGrid.from_ascii(["#######", "#.....#", "#######"])
+    wide = PreferClearance(AStar(), margin=1.0)  # closes the corridor: the plain path is used
+    path, failed = wide.plan_counted(grid, (1.5, 1.5), (5.5, 1.5))
+    assert path.cost == 4.0 and failed >= 1
+    assert plan_counted(wide, grid, (1.5, 1.5), (5.5, 1.5))[1] == failed + path.expanded
+    with pytest.raises(NoPathFound) as info:
+        plan_counted(AStar(), OccupancyGrid.from_ascii([".#."]), (0.5, 0.5), (2.5, 0.5))
+    assert info.value.expanded == 1

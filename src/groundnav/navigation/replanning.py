@@ -62,7 +62,7 @@ def plan_counted(planner: Any, grid: OccupancyGrid, start: Any, goal: Any) -> tu
     except PlanningError as exc:
         exc.expanded = int(getattr(exc, "expanded", 0) or 0)
         raise
-    return path, failed + int(path.expanded)
+    return path, failed + int(getattr(path, "expanded", 0) or 0)
 
 
 def require_grid_planner(planner: Any) -> None:
