@@ -35,6 +35,11 @@ SQRT2 = math.sqrt(2.0)
 MODELS = [(8, False), (8, True), (4, False)]
 
 
+def refuses(planner: str, connectivity: int) -> bool:
+    """JPS is 8-connected only: asked for 4 it raises a ConfigError naming ``connectivity``."""
+    return planner == "jps" and connectivity == 4
+
+
 # ----------------------------------------------------------------- oracle and checks
 def oracle_costs(
     occ: np.ndarray,
@@ -120,6 +125,10 @@ def test_cost_matches_csgraph_on_random_grids(case, model, planner) -> None:
     grid = OccupancyGrid(occ)
     best = oracle_costs(occ, start, connectivity, corner_cutting)[goal]
     kwargs = {"connectivity": connectivity, "corner_cutting": corner_cutting}
+    if refuses(planner, connectivity):
+        with pytest.raises(ConfigError, match="connectivity must be 8 for jps"):
+            plan_cells(grid, start, goal, planner=planner, **kwargs)
+        return
     if not np.isfinite(best):
         with pytest.raises(NoPathFound):
             plan_cells(grid, start, goal, planner=planner, **kwargs)
@@ -232,6 +241,10 @@ GAP = """
 @pytest.mark.parametrize("planner", sorted(GRID_PLANNERS))
 def test_tiny_maps_exact_cost(text, start, goal, kwargs, expected, planner) -> None:
     grid = OccupancyGrid.from_ascii(text)
+    if refuses(planner, kwargs.get("connectivity", 8)):
+        with pytest.raises(ConfigError, match="connectivity"):
+            plan_cells(grid, start, goal, planner=planner, **kwargs)
+        return
     path = plan_cells(grid, start, goal, planner=planner, **kwargs)
     assert path.cost == pytest.approx(expected, abs=1e-12)
     check_path(grid, path, start, goal, **kwargs)
@@ -480,8 +493,11 @@ def check_zone_path(
     assert path.cost == pytest.approx(total, rel=1e-12, abs=1e-12)
     assert len(path.explored) == path.expanded >= 1
     names = [n for n, c in (("start", start), ("goal", goal)) if zone[c] and start != goal]
-    assert len(path.notes) == len(names)
-    for note, name in zip(path.notes, names, strict=True):
+    notes = list(path.notes)
+    if path.planner == "jps" and names:  # JPS hands zone queries to A*, and says so
+        assert "this query was searched with A* (weight 1) on it" in notes.pop()
+    assert len(notes) == len(names)
+    for note, name in zip(notes, names, strict=True):
         assert note.startswith(name) and "inside the inflation radius" in note
     if zone[start] and not all(in_zone):
         assert f"leaves it along {k} step" in path.notes[0]
@@ -572,11 +588,13 @@ def test_zone_cheapest_exit_is_diagonal_not_steepest(planner) -> None:
     path = plan_cells(grid, (1, 2), (3, 12), planner=planner, robot_radius=2.0)
     assert path.cost == pytest.approx(8 + 2 * SQRT2)
     assert [tuple(c) for c in path.cells] == [(1, 2), (2, 3)] + [(3, c) for c in range(4, 13)]
-    assert path.notes == (
+    assert path.notes[:1] == (
         "start cell (1, 2) is inside the inflation radius (clearance 1.00 m <= robot_radius 2 m); "
         "the path leaves it along 2 steps of increasing clearance",
     )
     check_zone_path(grid, path, (1, 2), (3, 12), 2.0)
+    if refuses(planner, 4):
+        return
     four = plan_cells(grid, (1, 2), (3, 12), planner=planner, robot_radius=2.0, connectivity=4)
     assert four.cost == pytest.approx(12.0)
 

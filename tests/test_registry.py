@@ -15,7 +15,7 @@ from groundnav.registry import CONTROLLERS, OBJECTIVES, PLANNERS, RECOVERIES, Re
 def test_builtin_names() -> None:
     from groundnav.planning import GRID_PLANNERS
 
-    assert PLANNERS.names() == ["astar", "dijkstra"] == list(PLANNERS.builtins)
+    assert PLANNERS.names() == ["astar", "dijkstra", "jps"] == list(PLANNERS.builtins)
     assert sorted(GRID_PLANNERS) == list(PLANNERS.builtins)  # plan(planner=...) knows them all
     assert CONTROLLERS.names() == ["dwa"]
     assert OBJECTIVES.names() == ["fox1997", "pythonrobotics", "ros"]

@@ -156,6 +156,7 @@ PLANNERS = Registry(
     {
         "astar": "groundnav.planning.factories:astar",
         "dijkstra": "groundnav.planning.factories:dijkstra",
+        "jps": "groundnav.planning.factories:jps",
     },
 )
 

@@ -7,8 +7,8 @@ but inside the inflation zone leaves (reaches) it by the cheapest way whose step
 each go strictly farther from (closer to) obstacles; ``Path.notes`` records it.
 
 Scenarios name their planner through the registry: ``make_planner(name, scenario)`` builds a
-registered one (``"astar"``, ``"dijkstra"``, anything added with :func:`register_planner` or an
-installed ``groundnav.planners`` entry point).
+registered one (``"astar"``, ``"dijkstra"``, ``"jps"``, anything added with
+:func:`register_planner` or an installed ``groundnav.planners`` entry point).
 """
 
 from __future__ import annotations
@@ -18,12 +18,14 @@ from typing import Any, Protocol, runtime_checkable
 
 from groundnav.errors import ConfigError
 from groundnav.grid import OccupancyGrid
+from groundnav.planning.jps import JPS
 from groundnav.planning.path import Path
 from groundnav.planning.planners import AStar, Dijkstra
 from groundnav.registry import PLANNERS
 
 __all__ = [
     "GRID_PLANNERS",
+    "JPS",
     "PLANNERS",
     "AStar",
     "Dijkstra",
@@ -52,7 +54,9 @@ class GlobalPlanner(Protocol):
 
 
 #: The grid planners ``plan(..., planner=NAME)`` configures from keyword options.
-GRID_PLANNERS: dict[str, type[AStar] | type[Dijkstra]] = {"astar": AStar, "dijkstra": Dijkstra}
+GRID_PLANNERS: dict[str, type[AStar] | type[Dijkstra] | type[JPS]] = {
+    "astar": AStar, "dijkstra": Dijkstra, "jps": JPS,
+}
 
 
 def register_planner(name: str, factory: Callable[..., GlobalPlanner], *,
@@ -86,7 +90,7 @@ def make_planner(name: str, scenario: Any) -> GlobalPlanner:
     Parameters
     ----------
     name : str
-        A registered planner name (``"astar"``, ``"dijkstra"``, ...).
+        A registered planner name (``"astar"``, ``"dijkstra"``, ``"jps"``, ...).
     scenario : Scenario
         The validated scenario whose ``global_planner`` and robot configure it.
 
@@ -114,13 +118,14 @@ def grid_planner(
     robot_radius: float = 0.0,
     connectivity: int = 8,
     corner_cutting: bool = False,
-) -> AStar | Dijkstra:
-    """Grid planner instance from keyword options; ``weight`` is ignored by ``"dijkstra"``.
+) -> AStar | Dijkstra | JPS:
+    """Grid planner instance from keyword options; ``weight`` is ignored by ``"dijkstra"`` and
+    ``"jps"`` (both optimal).
 
     Parameters
     ----------
     planner : str
-        ``"astar"`` or ``"dijkstra"`` (the keys of ``GRID_PLANNERS``).
+        ``"astar"``, ``"dijkstra"`` or ``"jps"`` (the keys of ``GRID_PLANNERS``).
     weight : float
         A* heuristic weight, finite and >= 0.
     robot_radius : float
@@ -132,7 +137,7 @@ def grid_planner(
 
     Returns
     -------
-    AStar or Dijkstra
+    AStar, Dijkstra or JPS
 
     Raises
     ------
@@ -146,7 +151,7 @@ def grid_planner(
     >>> grid_planner("rrt")
     Traceback (most recent call last):
     ...
-    groundnav.errors.ConfigError: planner must be one of ['astar', 'dijkstra'], got 'rrt'
+    groundnav.errors.ConfigError: planner must be one of ['astar', 'dijkstra', 'jps'], got 'rrt'
     """
     cls = GRID_PLANNERS.get(planner) if isinstance(planner, str) else None
     if cls is None:
@@ -174,7 +179,8 @@ def plan(
     """Plan from world point ``start`` (x, y) to ``goal`` (x, y) in metres.
 
     Raises ``OutOfBounds``, ``StartOccupied``/``GoalOccupied`` (raw grid), ``NoPathFound``, or
-    ``ConfigError`` for bad options. ``planner="dijkstra"`` means weight 0.
+    ``ConfigError`` for bad options. ``planner="dijkstra"`` means weight 0; ``planner="jps"``
+    is Jump Point Search (optimal, 8-connected only, fewer expansions than A*).
 
     Parameters
     ----------

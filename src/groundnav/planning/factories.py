@@ -16,8 +16,9 @@ import math
 from dataclasses import dataclass, replace
 from typing import Any
 
-from groundnav.errors import GoalOccupied, NoPathFound, StartOccupied
+from groundnav.errors import ConfigError, GoalOccupied, NoPathFound, StartOccupied
 from groundnav.grid import OccupancyGrid
+from groundnav.planning.jps import JPS
 from groundnav.planning.path import Path
 from groundnav.planning.planners import AStar, Dijkstra
 from groundnav.scenarios.scenario import Scenario
@@ -43,7 +44,7 @@ class PreferClearance:
 
     Parameters
     ----------
-    planner : AStar or Dijkstra
+    planner : AStar, Dijkstra or JPS
         The grid planner at the robot's own radius.
     margin : float
         Extra inflation (m) preferred beyond ``planner.robot_radius``; >= 0.
@@ -52,13 +53,13 @@ class PreferClearance:
         resolution each), for maps whose obstacles are cells.
     """
 
-    planner: AStar | Dijkstra
+    planner: AStar | Dijkstra | JPS
     margin: float
     cell_diagonals: float = 0.0
 
     @property
     def name(self) -> str:
-        """The wrapped planner's name (``"astar"`` or ``"dijkstra"``)."""
+        """The wrapped planner's name (``"astar"``, ``"dijkstra"`` or ``"jps"``)."""
         return self.planner.name
 
     def plan(self, grid: OccupancyGrid, start: Any, goal: Any) -> Path:
@@ -96,7 +97,8 @@ class PreferClearance:
             return self.planner.plan(grid, start, goal)
 
 
-def _wrap(planner: AStar | Dijkstra, scenario: Scenario) -> AStar | Dijkstra | PreferClearance:
+def _wrap(planner: AStar | Dijkstra | JPS,
+          scenario: Scenario) -> AStar | Dijkstra | JPS | PreferClearance:
     margin = scenario.global_planner.inflation_margin
     cells = 1.0 if scenario.map.file is not None else 0.0
     return PreferClearance(planner, margin, cells) if margin > 0 or cells > 0 else planner
@@ -143,4 +145,37 @@ def dijkstra(scenario: Scenario) -> Dijkstra | PreferClearance:
     gp = scenario.global_planner
     base = Dijkstra(robot_radius=planning_radius(scenario), connectivity=gp.connectivity,
                     corner_cutting=gp.corner_cutting)
+    return _wrap(base, scenario)
+
+
+def jps(scenario: Scenario) -> JPS | PreferClearance:
+    """Jump Point Search with ``global_planner.corner_cutting`` (``weight`` does not apply).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Validated scenario; the planner inflates by :func:`planning_radius` (m).
+
+    Returns
+    -------
+    JPS or PreferClearance
+        Wrapped when the scenario asks for an inflation margin or uses a map file.
+
+    Raises
+    ------
+    ConfigError
+        If ``global_planner.connectivity`` is 4 (JPS is 8-connected).
+
+    Examples
+    --------
+    >>> from groundnav.scenarios.scenario import get_scenario
+    >>> jps(get_scenario("subgoal-12x12"))
+    JPS(connectivity=8, corner_cutting=False, robot_radius=0.5)
+    """
+    gp = scenario.global_planner
+    try:
+        base = JPS(robot_radius=planning_radius(scenario), connectivity=gp.connectivity,
+                   corner_cutting=gp.corner_cutting)
+    except ConfigError as exc:
+        raise ConfigError(f"global_planner.{exc}") from None
     return _wrap(base, scenario)

@@ -10,6 +10,7 @@ conversion of the kernel output to a :class:`Path`.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -139,8 +140,15 @@ def run_query(
     connectivity: int,
     corner_cutting: bool,
     what: str = "point",
+    search: Callable[[OccupancyGrid, int, int], Any] | None = None,
 ) -> Path:
-    """Shared implementation of ``plan`` and ``plan_cells`` (inputs already validated)."""
+    """Shared implementation of ``plan`` and ``plan_cells`` (inputs already validated).
+
+    ``search(grid, s, t)`` (unpadded flat indices, ``s != t``), when given, replaces the
+    best-first kernel on the inflated grid (JPS uses it); its result needs ``found``, ``cost``,
+    ``path``, ``order``, ``expanded`` and ``phases`` like the kernel's. A start or goal inside
+    the inflation zone is still searched by the zone kernel (A* at ``weight``), and a note says so.
+    """
     rows, cols = grid.shape
     labels = {"start": (start_cell, start_xy), "goal": (goal_cell, goal_xy)}
 
@@ -171,7 +179,9 @@ def run_query(
     inside = {name: s != t and bool(blocked[labels[name][0]]) for name in labels}
     model = (connectivity, corner_cutting, grid.resolution)
     zone = _zone_arrays(grid, robot_radius) if any(inside.values()) else None
-    if zone is None:
+    if zone is None and search is not None and s != t:
+        res = search(grid, s, t)
+    elif zone is None:
         res = search_padded(_padded(grid, robot_radius), rows, cols, s, t, weight, *model)
     else:
         res = search_zone(*zone, rows, cols, s, t, weight, *model, approach=inside["goal"])
@@ -203,6 +213,10 @@ def run_query(
     if res.phases is not None:
         endings = _zone_notes(res.phases, inside["goal"])
         notes = [f"{in_zone(name)}; {endings[name]}" for name in labels if inside[name]]
+        if search is not None:
+            notes.append(f"{planner} does not prune the inflation zone's phase graph (its steps "
+                         f"depend on clearance, not on free cells alone): this query was "
+                         f"searched with A* (weight {weight:g}) on it")
     cells = np.empty((len(res.path), 2), dtype=np.int64)
     np.divmod(res.path, cols, out=(cells[:, 0], cells[:, 1]))
     if len(cells) == 1 and start_xy != goal_xy:
