@@ -8,6 +8,7 @@ MovingAI optimal lengths (Sturtevant 2012).
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from pathlib import Path
@@ -214,3 +215,51 @@ def test_scenario_with_jps_builds_and_reaches_the_goal() -> None:
         astar.plan(grid, (0.5, 0.5), (3.5, 2.5)).cost)
     with pytest.raises(ConfigError, match="global_planner.connectivity must be 8 for jps"):
         make_planner("jps", sc.with_overrides({"global_planner.connectivity": 4}))
+
+
+# ----------------------------------------------------------------- command line
+def test_cli_compare_and_plan_with_jps() -> None:
+    from typer.testing import CliRunner
+
+    from groundnav.cli import app
+
+    runner = CliRunner()
+    r = runner.invoke(app, ["plan", "two-walls", "--compare", "dijkstra", "astar:1", "jps",
+                            "--json"])
+    assert r.exit_code == 0, r.output
+    rows = json.loads(r.stdout)["planners"]
+    assert [p["planner"] for p in rows] == ["dijkstra", "astar w=1", "jps"]
+    assert rows[2]["cost"] == pytest.approx(rows[1]["cost"]) == pytest.approx(rows[0]["cost"])
+    assert rows[2]["expanded"] < rows[1]["expanded"]
+    one = json.loads(runner.invoke(app, ["plan", "two-walls", "--planner", "jps",
+                                         "--json"]).stdout)
+    assert one["planner"] == "jps" and one["cost"] == pytest.approx(rows[2]["cost"])
+    for args, needle in (
+        (["--compare", "jps:2"], "jps takes no weight (it is weight 1), got 'jps:2'"),
+        (["--planner", "jps", "--weight", "3"], "jps has no heuristic weight"),
+        (["--planner", "jps", "--connectivity", "4"], "connectivity must be 8 for jps"),
+    ):
+        bad = runner.invoke(app, ["plan", "two-walls", *args])
+        assert bad.exit_code == 2 and needle in bad.stderr and "Traceback" not in bad.output
+
+
+def test_cli_bench_movingai_reports_each_planner(shared_data: Path, tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from groundnav.cli import app
+
+    folder = shared_data / "movingai" / "room"
+    if not folder.is_dir():
+        pytest.skip(f"{folder} not found")
+    r = CliRunner().invoke(app, ["bench", "movingai", str(folder), "--planner", "jps",
+                                 "--planner", "astar", "--sample", "15", "--out",
+                                 str(tmp_path), "--json"])
+    assert r.exit_code == 0, r.output
+    total = {row["planner"]: row for row in json.loads(r.stdout)["total"]}
+    assert set(total) == {"jps", "astar:1"}
+    for row in total.values():
+        assert row["failed"] == 0 and row["queries"] == 30
+        assert row["mean_ratio"] == pytest.approx(1.0, abs=1e-4)
+        assert row["max_ratio"] == pytest.approx(1.0, abs=1e-4)
+    assert total["jps"]["mean_expanded"] < total["astar:1"]["mean_expanded"] / 3
+    assert "jps" in (tmp_path / "movingai.md").read_text()

@@ -2,7 +2,7 @@
 
 Nothing here imports more than typer at module level (rich is imported where a table or a bar
 is drawn), so ``groundnav --help`` stays fast. Planner specs (``dijkstra``, ``astar``,
-``astar:W``) are parsed here and nowhere else.
+``astar:W``, ``jps``) are parsed here and nowhere else.
 """
 
 from __future__ import annotations
@@ -268,7 +268,9 @@ def check_mp4() -> None:
 
 # --------------------------------------------------------------------------- planner specs
 #: The global planners a spec may name.
-PLANNER_NAMES = tuple(reversed(PLANNERS.builtins))  # ("dijkstra", "astar"): the grid planners
+PLANNER_NAMES = tuple(reversed(PLANNERS.builtins))  # ("jps", "dijkstra", "astar"): grid planners
+#: Planners without a heuristic weight, and the weight they stand for.
+FIXED_WEIGHT = {"dijkstra": 0.0, "jps": 1.0}
 _SPEC = re.compile(rf"^({'|'.join(PLANNER_NAMES)})(?::([^:]+))?$")
 
 
@@ -278,18 +280,19 @@ def is_planner_spec(text: str) -> bool:
 
 
 def parse_planner_spec(text: str) -> tuple[str, float]:
-    """``dijkstra`` | ``astar`` | ``astar:W`` -> (planner, weight)."""
+    """``dijkstra`` | ``astar`` | ``astar:W`` | ``jps`` -> (planner, weight)."""
     m = _SPEC.match(text.strip().lower())
     if not m:
         raise ConfigError(
-            f"planner spec {text!r} is not valid; use dijkstra, astar or astar:WEIGHT "
-            "(e.g. astar:3)"
+            f"planner spec {text!r} is not valid; use dijkstra, astar, astar:WEIGHT (e.g. "
+            "astar:3) or jps"
         )
     name, w = m.group(1), m.group(2)
-    if name == "dijkstra":
+    if name in FIXED_WEIGHT:
         if w is not None:
-            raise ConfigError(f"dijkstra takes no weight (it is weight 0), got {text!r}")
-        return name, 0.0
+            raise ConfigError(f"{name} takes no weight (it is weight {FIXED_WEIGHT[name]:g}), "
+                              f"got {text!r}")
+        return name, FIXED_WEIGHT[name]
     try:
         weight = 1.0 if w is None else float(w)
     except ValueError:
@@ -300,13 +303,14 @@ def parse_planner_spec(text: str) -> tuple[str, float]:
 
 
 def check_planner(planner: str, weight: float) -> None:
-    """Refuse a ``--planner`` name that is not a planner, or Dijkstra with a weight."""
+    """Refuse a ``--planner`` name that is not a planner, or Dijkstra / JPS with a weight."""
     if planner not in PLANNER_NAMES:
         raise ConfigError(f"--planner must be {' or '.join(PLANNER_NAMES)}, got {planner!r}")
-    if planner == "dijkstra" and weight != 0:
+    fixed = FIXED_WEIGHT.get(planner)
+    if fixed is not None and weight != fixed:
         raise ConfigError(
-            f"dijkstra has no heuristic weight (it is weight 0), got --weight {weight:g}; "
-            "use --planner astar --weight W"
+            f"{planner} has no heuristic weight (it is weight {fixed:g}), got --weight "
+            f"{weight:g}; use --planner astar --weight W"
         )
 
 

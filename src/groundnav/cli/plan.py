@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from groundnav.cli.common import (
+    FIXED_WEIGHT,
     check_finite,
     check_input_path,
     check_outputs,
@@ -42,7 +43,7 @@ def split_positionals(args: list[str]) -> tuple[str | None, list[str]]:
         else:
             raise ConfigError(
                 f"unexpected argument {a!r}: give one scenario and, with --compare, planner "
-                "specs (dijkstra, astar, astar:W)"
+                "specs (dijkstra, astar, astar:W, jps)"
             )
     return scenario, specs
 
@@ -106,7 +107,7 @@ def plan(
         typer.Argument(
             metavar="[SCENARIO] [PLANNERS]...",
             help="Built-in scenario name or YAML file (default two-walls); with --compare, "
-            "planner specs such as dijkstra astar:1 astar:3.",
+            "planner specs such as dijkstra astar:1 astar:3 jps.",
             show_default=False,
         ),
     ] = None,
@@ -123,7 +124,7 @@ def plan(
         typer.Option(metavar="X Y", help="Extra obstacle point (repeatable).",
                      show_default=False),
     ] = None,
-    planner: Annotated[str, typer.Option(help="dijkstra or astar.")] = "",
+    planner: Annotated[str, typer.Option(help="dijkstra, astar or jps.")] = "",
     weight: Annotated[
         float | None, typer.Option(help="A* heuristic weight (0 = Dijkstra).")
     ] = None,
@@ -150,7 +151,7 @@ def plan(
     ] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
 ) -> None:
-    """Plan a global path on a grid (Dijkstra, A*, weighted A*)."""
+    """Plan a global path on a grid (Dijkstra, A*, weighted A*, Jump Point Search)."""
     check_outputs(plot, animate)
     check_input_path("--map", map_file)
     scenario_name, specs = split_positionals(list(args or []))
@@ -182,7 +183,7 @@ def plan(
         problem = dataclasses.replace(problem, robot_radius=robot_radius)
     if not compare:
         name = planner or problem.planner
-        w = weight if weight is not None else (0.0 if name == "dijkstra" else problem.weight)
+        w = weight if weight is not None else FIXED_WEIGHT.get(name, problem.weight)
         check_planner(name, w)
         parsed = [(name, w)]
 

@@ -8,6 +8,7 @@ optimal lengths assume) and compared with the published optimal length. Which ma
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -42,7 +43,7 @@ def _sample(items: list, n: int | None) -> list:
 
 
 def _label(planner: str, weight: float) -> str:
-    return "dijkstra" if planner == "dijkstra" else f"astar:{weight:g}"
+    return planner if planner in ("dijkstra", "jps") else f"astar:{weight:g}"
 
 
 def bench_movingai(
@@ -64,7 +65,7 @@ def bench_movingai(
     from groundnav.planning import plan_cells
 
     if not planners:
-        raise ConfigError("give at least one planner (dijkstra, astar, astar:W)")
+        raise ConfigError("give at least one planner (dijkstra, astar, astar:W, jps)")
     jobs = []
     for mp, scen in scenario_pairs(paths):  # every file is read and checked before progress
         problems = _sample(load_scenarios(scen), sample)
@@ -84,9 +85,11 @@ def bench_movingai(
     rows: list[dict[str, Any]] = []
     warmed = False
     for grid, label, problems in jobs:
-        if not warmed and problems:  # compile the search kernel outside the timed queries
+        if not warmed and problems:  # compile the search kernels outside the timed queries
             q = problems[0]
-            plan_cells(grid, q.start_cell, q.goal_cell)
+            for name in sorted({name for name, _ in planners} | {"astar"}):
+                with contextlib.suppress(GroundnavError):
+                    plan_cells(grid, q.start_cell, q.goal_cell, planner=name)
             warmed = True
         for i, q in enumerate(problems):
             for name, weight in planners:

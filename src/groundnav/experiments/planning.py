@@ -104,13 +104,14 @@ def warm_up() -> None:
     global _warm
     if not _warm:
         tiny = OccupancyGrid.from_ascii("....\n.#..\n....")
-        plan(tiny, (0.5, 0.5), (3.5, 2.5), robot_radius=0.5)
+        for planner in ("astar", "jps"):
+            plan(tiny, (0.5, 0.5), (3.5, 2.5), planner=planner, robot_radius=0.5)
         _warm = True
 
 
 def label(planner: str, weight: float) -> str:
-    """``dijkstra`` or ``astar w=W``."""
-    return "dijkstra" if planner == "dijkstra" else f"astar w={weight:g}"
+    """``dijkstra``, ``jps`` or ``astar w=W``."""
+    return planner if planner in ("dijkstra", "jps") else f"astar w={weight:g}"
 
 
 def compare_planners(
@@ -126,9 +127,12 @@ def compare_planners(
     problem.grid.distance_field()
     inflated = problem.grid.inflated(problem.robot_radius)
     # A start-to-start query builds what the grid keeps for the search (the padded blocked
-    # array) and returns at once; it raises what the real queries would raise.
-    plan(problem.grid, problem.start, problem.start, robot_radius=problem.robot_radius,
-         connectivity=connectivity, corner_cutting=corner_cutting)
+    # array of each kind of planner) and returns at once; it raises what the real queries would
+    # raise.
+    for name in sorted({planner for planner, _ in specs} | {"astar"}):
+        plan(problem.grid, problem.start, problem.start, planner=name,
+             robot_radius=problem.robot_radius, connectivity=connectivity,
+             corner_cutting=corner_cutting)
     prep_ms = (time.perf_counter() - t0) * 1e3
     paths, labels, times = [], [], []
     for planner, weight in specs:

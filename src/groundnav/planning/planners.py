@@ -144,7 +144,7 @@ def run_query(
 ) -> Path:
     """Shared implementation of ``plan`` and ``plan_cells`` (inputs already validated).
 
-    ``search(grid, s, t)`` (unpadded flat indices, ``s != t``), when given, replaces the
+    ``search(grid, s, t)`` (unpadded flat indices), when given, replaces the
     best-first kernel on the inflated grid (JPS uses it); its result needs ``found``, ``cost``,
     ``path``, ``order``, ``expanded`` and ``phases`` like the kernel's. A start or goal inside
     the inflation zone is still searched by the zone kernel (A* at ``weight``), and a note says so.
@@ -179,7 +179,7 @@ def run_query(
     inside = {name: s != t and bool(blocked[labels[name][0]]) for name in labels}
     model = (connectivity, corner_cutting, grid.resolution)
     zone = _zone_arrays(grid, robot_radius) if any(inside.values()) else None
-    if zone is None and search is not None and s != t:
+    if zone is None and search is not None:
         res = search(grid, s, t)
     elif zone is None:
         res = search_padded(_padded(grid, robot_radius), rows, cols, s, t, weight, *model)
