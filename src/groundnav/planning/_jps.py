@@ -55,7 +55,7 @@ def _octile(a, b, width):  # pragma: no cover - compiled
     return dc + _OCT * dr
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _jump_straight(blocked, x, d, s, goal, corner_cutting):  # pragma: no cover - compiled
     """First jump point from ``x`` along straight offset ``d`` (``s``: a perpendicular offset),
     or -1 when the ray runs into a blocked cell first."""
@@ -88,7 +88,7 @@ def _jump_straight(blocked, x, d, s, goal, corner_cutting):  # pragma: no cover 
         x = n
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _jump_diagonal(blocked, x, dv, dh, goal, corner_cutting):  # pragma: no cover - compiled
     """First jump point from ``x`` along the diagonal ``dv + dh`` (``dv``: ±width, ``dh``: ±1),
     or -1 when a blocked cell (or, without corner cutting, a blocked side cell) stops it."""
@@ -245,17 +245,17 @@ def _jps(
                     if corner_cutting:
                         if blocked[x + side] and not blocked[x + side + d]:
                             if dh == 0:
-                                succ[k] = _jump_diagonal(blocked, x, d, side, goal, True)
+                                succ[k] = _jump_diagonal(blocked, x, d, side, goal, corner_cutting)
                             else:
-                                succ[k] = _jump_diagonal(blocked, x, side, d, goal, True)
+                                succ[k] = _jump_diagonal(blocked, x, side, d, goal, corner_cutting)
                             k += 1
                     elif blocked[x - d + side] and not blocked[x + side]:
-                        succ[k] = _jump_straight(blocked, x, side, d, goal, False)
+                        succ[k] = _jump_straight(blocked, x, side, d, goal, corner_cutting)
                         k += 1
                         if dh == 0:
-                            succ[k] = _jump_diagonal(blocked, x, d, side, goal, False)
+                            succ[k] = _jump_diagonal(blocked, x, d, side, goal, corner_cutting)
                         else:
-                            succ[k] = _jump_diagonal(blocked, x, side, d, goal, False)
+                            succ[k] = _jump_diagonal(blocked, x, side, d, goal, corner_cutting)
                         k += 1
 
         xr = x // width
