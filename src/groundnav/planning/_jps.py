@@ -348,11 +348,20 @@ class _Workspace:
 _local = threading.local()
 
 
+_KEEP = 2
+
+
 def _workspace(n: int) -> _Workspace:
-    """This thread's workspace for ``n`` padded cells (the most recent size is kept)."""
-    ws: _Workspace | None = getattr(_local, "ws", None)
-    if ws is None or ws.n != n:
-        ws = _local.ws = _Workspace(n)
+    """This thread's workspace for ``n`` padded cells (the two most recent sizes are kept)."""
+    cache: dict[int, _Workspace] | None = getattr(_local, "cache", None)
+    if cache is None:
+        cache = _local.cache = {}
+    ws = cache.pop(n, None)
+    if ws is None:
+        ws = _Workspace(n)
+        while len(cache) >= _KEEP:
+            cache.pop(next(iter(cache)))
+    cache[n] = ws
     return ws
 
 

@@ -70,7 +70,7 @@ def search_title(path: Path) -> str:
     >>> search_title(gn.plan(grid, (0.5, 0.5), (3.5, 2.5)))
     'astar (w=1): cost 5.00 m, expanded 7'
     """
-    weight = "" if path.planner == "dijkstra" else f" (w={path.weight:g})"
+    weight = "" if path.planner in ("dijkstra", "jps") else f" (w={path.weight:g})"
     return f"{path.planner}{weight}: {search_numbers(path)}"
 
 
