@@ -157,6 +157,7 @@ PLANNERS = Registry(
         "astar": "groundnav.planning.factories:astar",
         "dijkstra": "groundnav.planning.factories:dijkstra",
         "dstar-lite": "groundnav.planning.factories:dstar_lite",
+        "jps": "groundnav.planning.factories:jps",
     },
 )
 

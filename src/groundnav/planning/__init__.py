@@ -7,8 +7,8 @@ but inside the inflation zone leaves (reaches) it by the cheapest way whose step
 each go strictly farther from (closer to) obstacles; ``Path.notes`` records it.
 
 Scenarios name their planner through the registry: ``make_planner(name, scenario)`` builds a
-registered one (``"astar"``, ``"dijkstra"``, anything added with :func:`register_planner` or an
-installed ``groundnav.planners`` entry point).
+registered one (``"astar"``, ``"dijkstra"``, ``"jps"``, anything added with
+:func:`register_planner` or an installed ``groundnav.planners`` entry point).
 """
 
 from __future__ import annotations
@@ -19,12 +19,14 @@ from typing import Any, Protocol, runtime_checkable
 from groundnav.errors import ConfigError
 from groundnav.grid import OccupancyGrid
 from groundnav.planning.dstar_lite import DStarLite, DStarLitePlanner
+from groundnav.planning.jps import JPS
 from groundnav.planning.path import Path
-from groundnav.planning.planners import AStar, Dijkstra
+from groundnav.planning.planners import AStar, Dijkstra, GridPlanner
 from groundnav.registry import PLANNERS
 
 __all__ = [
     "GRID_PLANNERS",
+    "JPS",
     "PLANNERS",
     "AStar",
     "DStarLite",
@@ -55,8 +57,9 @@ class GlobalPlanner(Protocol):
 
 
 #: The grid planners ``plan(..., planner=NAME)`` configures from keyword options.
-GRID_PLANNERS: dict[str, type[AStar] | type[Dijkstra] | type[DStarLitePlanner]] = {
-    "astar": AStar, "dijkstra": Dijkstra, "dstar-lite": DStarLitePlanner}
+GRID_PLANNERS: dict[str, type[GridPlanner]] = {
+    "astar": AStar, "dijkstra": Dijkstra, "dstar-lite": DStarLitePlanner, "jps": JPS,
+}
 
 
 def register_planner(name: str, factory: Callable[..., GlobalPlanner], *,
@@ -90,7 +93,7 @@ def make_planner(name: str, scenario: Any) -> GlobalPlanner:
     Parameters
     ----------
     name : str
-        A registered planner name (``"astar"``, ``"dijkstra"``, ...).
+        A registered planner name (``"astar"``, ``"dijkstra"``, ``"jps"``, ...).
     scenario : Scenario
         The validated scenario whose ``global_planner`` and robot configure it.
 
@@ -118,13 +121,15 @@ def grid_planner(
     robot_radius: float = 0.0,
     connectivity: int = 8,
     corner_cutting: bool = False,
-) -> AStar | Dijkstra | DStarLitePlanner:
-    """Grid planner instance from keyword options; ``weight`` is used by ``"astar"`` only.
+) -> GridPlanner:
+    """Grid planner instance from keyword options; ``weight`` is used by ``"astar"`` only
+    (``"dijkstra"``, ``"jps"`` and ``"dstar-lite"`` are optimal).
 
     Parameters
     ----------
     planner : str
-        ``"astar"``, ``"dijkstra"`` or ``"dstar-lite"`` (the keys of ``GRID_PLANNERS``).
+        ``"astar"``, ``"dijkstra"``, ``"dstar-lite"`` or ``"jps"`` (the keys of
+        ``GRID_PLANNERS``).
     weight : float
         A* heuristic weight, finite and >= 0.
     robot_radius : float
@@ -136,7 +141,7 @@ def grid_planner(
 
     Returns
     -------
-    AStar or Dijkstra
+    AStar, Dijkstra, DStarLitePlanner or JPS
 
     Raises
     ------
@@ -150,8 +155,8 @@ def grid_planner(
     >>> grid_planner("rrt")
     Traceback (most recent call last):
     ...
-    groundnav.errors.ConfigError: planner must be one of ['astar', 'dijkstra', 'dstar-lite'], \
-got 'rrt'
+    groundnav.errors.ConfigError: planner must be one of ['astar', 'dijkstra', 'dstar-lite', \
+'jps'], got 'rrt'
     """
     cls = GRID_PLANNERS.get(planner) if isinstance(planner, str) else None
     if cls is None:
@@ -179,7 +184,8 @@ def plan(
     """Plan from world point ``start`` (x, y) to ``goal`` (x, y) in metres.
 
     Raises ``OutOfBounds``, ``StartOccupied``/``GoalOccupied`` (raw grid), ``NoPathFound``, or
-    ``ConfigError`` for bad options. ``planner="dijkstra"`` means weight 0.
+    ``ConfigError`` for bad options. ``planner="dijkstra"`` means weight 0; ``planner="jps"``
+    is Jump Point Search (optimal, 8-connected only, fewer expansions than A*).
 
     Parameters
     ----------

@@ -16,11 +16,12 @@ import math
 from dataclasses import dataclass, replace
 from typing import Any
 
-from groundnav.errors import GoalOccupied, NoPathFound, StartOccupied
+from groundnav.errors import ConfigError, GoalOccupied, NoPathFound, StartOccupied
 from groundnav.grid import OccupancyGrid
 from groundnav.planning.dstar_lite import DStarLitePlanner
+from groundnav.planning.jps import JPS
 from groundnav.planning.path import Path
-from groundnav.planning.planners import AStar, Dijkstra
+from groundnav.planning.planners import AStar, Dijkstra, GridPlanner
 from groundnav.scenarios.scenario import Scenario
 
 
@@ -44,7 +45,7 @@ class PreferClearance:
 
     Parameters
     ----------
-    planner : AStar, Dijkstra or DStarLitePlanner
+    planner : AStar, Dijkstra, JPS or DStarLitePlanner
         The grid planner at the robot's own radius.
     margin : float
         Extra inflation (m) preferred beyond ``planner.robot_radius``; >= 0.
@@ -53,13 +54,13 @@ class PreferClearance:
         resolution each), for maps whose obstacles are cells.
     """
 
-    planner: AStar | Dijkstra | DStarLitePlanner
+    planner: GridPlanner
     margin: float
     cell_diagonals: float = 0.0
 
     @property
     def name(self) -> str:
-        """The wrapped planner's name (``"astar"``, ``"dijkstra"``, ...)."""
+        """The wrapped planner's name (``"astar"``, ``"dijkstra"``, ``"jps"``, ...)."""
         return self.planner.name
 
     def plan(self, grid: OccupancyGrid, start: Any, goal: Any) -> Path:
@@ -111,10 +112,7 @@ class PreferClearance:
         return self.planner.robot_radius + extra, self.planner.robot_radius
 
 
-_Planner = AStar | Dijkstra | DStarLitePlanner
-
-
-def _wrap(planner: _Planner, scenario: Scenario) -> _Planner | PreferClearance:
+def _wrap(planner: GridPlanner, scenario: Scenario) -> GridPlanner | PreferClearance:
     margin = scenario.global_planner.inflation_margin
     cells = 1.0 if scenario.map.file is not None else 0.0
     return PreferClearance(planner, margin, cells) if margin > 0 or cells > 0 else planner
@@ -186,4 +184,37 @@ def dstar_lite(scenario: Scenario) -> DStarLitePlanner | PreferClearance:
     gp = scenario.global_planner
     base = DStarLitePlanner(robot_radius=planning_radius(scenario), connectivity=gp.connectivity,
                             corner_cutting=gp.corner_cutting)
+    return _wrap(base, scenario)
+
+
+def jps(scenario: Scenario) -> JPS | PreferClearance:
+    """Jump Point Search with ``global_planner.corner_cutting`` (``weight`` does not apply).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Validated scenario; the planner inflates by :func:`planning_radius` (m).
+
+    Returns
+    -------
+    JPS or PreferClearance
+        Wrapped when the scenario asks for an inflation margin or uses a map file.
+
+    Raises
+    ------
+    ConfigError
+        If ``global_planner.connectivity`` is 4 (JPS is 8-connected).
+
+    Examples
+    --------
+    >>> from groundnav.scenarios.scenario import get_scenario
+    >>> jps(get_scenario("subgoal-12x12"))
+    JPS(connectivity=8, corner_cutting=False, robot_radius=0.5)
+    """
+    gp = scenario.global_planner
+    try:
+        base = JPS(robot_radius=planning_radius(scenario), connectivity=gp.connectivity,
+                   corner_cutting=gp.corner_cutting)
+    except ConfigError as exc:
+        raise ConfigError(f"global_planner.{exc}") from None
     return _wrap(base, scenario)
