@@ -20,7 +20,8 @@ from groundnav.control import LocalPlanner, make_controller
 from groundnav.grid import OccupancyGrid
 from groundnav.navigation.recovery import default_behaviours
 from groundnav.planning import GlobalPlanner, make_planner
-from groundnav.planning.factories import planning_radius
+from groundnav.planning.factories import PreferClearance, planning_radius
+from groundnav.planning.planners import AStar, Dijkstra
 from groundnav.robot import RobotModel
 from groundnav.scenarios.scenario import Scenario
 from groundnav.sim.sensor import RangeSensor
@@ -63,6 +64,10 @@ class Parts:
         Control and simulation period (s).
     safety_margin : float
         Clearance (m) recovery manoeuvres keep from known obstacles.
+    path_for_controller : bool
+        True when the scenario names no global planner but the controller declares
+        ``needs_path``: ``global_planner`` is then :func:`controller_path_planner`'s, the
+        navigator hands its path to the controller only (sub-goals stay the final goal).
     """
 
     robot: RobotModel
@@ -79,6 +84,7 @@ class Parts:
     inflation_radius: float
     dt: float
     safety_margin: float
+    path_for_controller: bool = False
 
 
 def map_bounds(scenario: Scenario, pts: np.ndarray, margin: float) -> tuple[float, ...]:
@@ -154,6 +160,31 @@ def _safety_margin(local_planner: Any) -> float:
     return max(float(getattr(config, "safety_margin", 0.0)), 0.0)
 
 
+def needs_path(local_planner: Any) -> bool:
+    """Whether a controller declares (class attribute ``needs_path = True``) that it follows a
+    path and cannot drive without one (Regulated Pure Pursuit; DWA does not)."""
+    return getattr(local_planner, "needs_path", False) is True
+
+
+def controller_path_planner(scenario: Scenario) -> PreferClearance:
+    """The planner of the path a path-following controller gets when the scenario names no
+    global planner: A* on the known map (the sensed obstacles are stamped in during the run),
+    inflated by :func:`~groundnav.planning.factories.planning_radius` and preferring one cell
+    diagonal more (point obstacles lie anywhere in their cell), plus
+    ``global_planner.inflation_margin``.
+
+    Examples
+    --------
+    >>> from groundnav.scenarios.scenario import get_scenario
+    >>> controller_path_planner(get_scenario("dwa-field")).planner
+    AStar(connectivity=8, corner_cutting=False, robot_radius=1.0, weight=1.0)
+    """
+    gp = scenario.global_planner
+    base = AStar(robot_radius=planning_radius(scenario), connectivity=gp.connectivity,
+                 corner_cutting=gp.corner_cutting)
+    return PreferClearance(base, gp.inflation_margin, cell_diagonals=1.0)
+
+
 def build(
     scenario: Scenario,
     *,
@@ -195,6 +226,13 @@ def build(
     gp = global_planner
     if gp is None and scenario.global_planner.type != "none":
         gp = make_planner(scenario.global_planner.type, scenario)
+    for_controller = gp is None and needs_path(lp)
+    if for_controller:
+        gp = controller_path_planner(scenario)
+    elif needs_path(lp) and global_planner is None and isinstance(gp, (AStar, Dijkstra)):
+        # a path follower drives along the path itself: prefer a cell diagonal of room for
+        # obstacles anywhere in their cells, as for map files (planning.factories)
+        gp = PreferClearance(gp, 0.0, cell_diagonals=1.0)
     behaviours = default_behaviours(scenario.navigation.recovery_behaviours, scenario)
     if gp is not None or scenario.map_path() is not None:
         grid, known, file_grid = known_map(scenario)
@@ -218,4 +256,5 @@ def build(
         inflation_radius=planning_radius(scenario),
         dt=scenario.local_planner.dt,
         safety_margin=_safety_margin(lp),
+        path_for_controller=for_controller,
     )

@@ -41,7 +41,7 @@ from groundnav.control.obstacles import GridObstacles, PointObstacles
 from groundnav.errors import NoPathFound, PlanningError
 from groundnav.geometry import Pose, Twist
 from groundnav.grid import OccupancyGrid
-from groundnav.navigation.build import Parts, build
+from groundnav.navigation.build import Parts, build, needs_path
 from groundnav.navigation.mapping import LiveMap
 from groundnav.navigation.recovery import (
     OscillationDetector,
@@ -131,7 +131,9 @@ class _Run:
         self.t = 0.0
         self.k = 0
         self.use_global = parts.global_planner is not None
-        self.follow = self.nav.follow_global and self.use_global
+        self.follow = self.nav.follow_global and self.use_global and not parts.path_for_controller
+        # a controller that follows a path gets the planned one even when sub-goals do not
+        self.give_path = needs_path(self.controller) and self.use_global and not self.follow
         self.sensed = np.full(len(parts.unknown), -1, dtype=int)  # first step each was sensed
         self.active = np.zeros(len(parts.unknown), dtype=bool)  # sensed and not cleared
         self.map = LiveMap(parts.grid, parts.inflation_radius) if parts.grid is not None else None
@@ -198,6 +200,16 @@ class _Run:
                 raise _Finished(Outcome.NO_PATH, str(exc)) from None
             self.initial_plan = self.path
             self.rec.global_path(0, self.path.points)
+            if self.parts.path_for_controller:
+                self.rec.event(0.0, "plan", f"{type(self.controller).__name__} needs a path and "
+                               "the scenario has no global planner: A* on the known map (sensed "
+                               "obstacles are added as they are seen, and the path is replanned "
+                               "when they block it), inflated by "
+                               f"{self.parts.inflation_radius:g} m")
+            elif self.give_path:
+                self.rec.event(0.0, "plan", f"{type(self.controller).__name__} needs a path: it "
+                               "follows the global path (follow_global is false: the sub-goal "
+                               "is the final goal)")
             for note in self.path.notes:
                 self.rec.event(0.0, "plan", note)
         self.rec.state(self.pose.as_array(), (0.0, 0.0), c0)
@@ -305,7 +317,7 @@ class _Run:
             return
         nav, why = self.nav, None
         if newly.size and nav.replan_on_block and _path_blocked(
-            self.inflated, np.vstack([[self.xy], self.mgr.remaining_path()])
+            self.inflated, np.vstack([[self.xy], self.controller_path()])
         ):
             why = "blocked"
         elif nav.replan_period and self.t - self.last_replan >= nav.replan_period:
@@ -406,6 +418,14 @@ class _Run:
                 return
             mgr.skip_passed()
 
+    def controller_path(self) -> np.ndarray:
+        """The path the controller is given: the sub-goal manager's rest of the global path,
+        or (for a controller that needs a path while sub-goals are the final goal) the global
+        path from the point nearest the robot on."""
+        if self.give_path and self.path is not None:
+            return _path_from(self.path.points, self.xy)
+        return self.mgr.remaining_path()
+
     # 4. command
     def command(self, sub: np.ndarray) -> tuple[Twist, Any]:
         """The recovery override's command if one is active, else the controller's."""
@@ -421,7 +441,7 @@ class _Run:
             return cmd, None
         kwargs = {"stop_at_goal": bool(np.allclose(sub, self.goal))} if self.stop_hint else {}
         out = self.controller.command(self.pose, self.twist, tuple(sub), self.local_obs,
-                                      self.mgr.remaining_path(), **kwargs)
+                                      self.controller_path(), **kwargs)
         cmd, evaluation = out if isinstance(out, tuple) else (out, None)
         stopped = bool(getattr(evaluation, "stopped", False))
         if stopped and not self.stopping:
@@ -557,6 +577,19 @@ def _path_blocked(inflated: OccupancyGrid, pts: np.ndarray) -> bool:
     r0, c0 = inflated.world_to_cell(pts[0, 0], pts[0, 1])
     far = (np.abs(r - r0) > 1) | (np.abs(c - c0) > 1)
     return bool(inflated.occupied[r[far], c[far]].any())
+
+
+def _path_from(points: np.ndarray, xy: tuple[float, float]) -> np.ndarray:
+    """A polyline from the point of it nearest ``xy`` to its end."""
+    if len(points) < 2:
+        return points
+    a, ab = points[:-1], np.diff(points, axis=0)
+    p = np.asarray(xy, dtype=float)
+    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab),
+                                                                 1e-18), 0.0, 1.0)
+    foot = a + t[:, None] * ab
+    k = int(np.argmin(np.hypot(*(foot - p).T)))
+    return np.vstack([foot[k], points[k + 1:]])
 
 
 def _resample(pts: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
