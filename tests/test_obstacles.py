@@ -13,6 +13,7 @@ from groundnav.control.obstacles import (
     GridObstacles,
     PointObstacles,
     as_obstacles,
+    point_rectangle_distance,
     trajectory_clearance,
 )
 from groundnav.errors import ConfigError
@@ -84,3 +85,44 @@ def test_grid_outside_the_map_is_blocked_and_as_obstacles_dispatches() -> None:
     assert isinstance(as_obstacles([[1.0, 2.0]]), PointObstacles)
     with pytest.raises(ConfigError):
         GridObstacles("not a grid")  # type: ignore[arg-type]
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), n=st.integers(1, 300), rect=st.booleans(),
+       max_range=st.sampled_from([math.inf, 0.5, 3.0]), spread=st.floats(0.5, 30.0))
+def test_culled_min_clearance_is_the_brute_force_minimum(seed: int, n: int, rect: bool,
+                                                         max_range: float,
+                                                         spread: float) -> None:
+    """The once-per-step horizon cull drops only points that cannot be any row's minimum:
+    the result equals the minimum over every pose and every point."""
+    rng = np.random.default_rng(seed)
+    robot = BOX if rect else DISC
+    pts = rng.uniform(-spread, spread, size=(n, 2))
+    obs = PointObstacles(pts, radius=0.1)
+    traj = np.cumsum(rng.normal(0.0, 0.1, size=(7, 12, 3)), axis=1)
+    got = obs.min_clearance(traj, robot, max_range)
+    poses = traj.reshape(-1, 3)
+    if rect:
+        d = np.array([point_rectangle_distance(pts, p, 1.0, 0.4).min() for p in poses])
+    else:
+        d = np.hypot(*(poses[:, None, :2] - pts[None]).transpose(2, 0, 1)).min(axis=1) - 0.5
+    want = (d - 0.1).reshape(7, 12).min(axis=1)
+    want[want >= max_range] = np.inf
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), n=st.integers(0, 300),
+       margin=st.sampled_from([0.0, 0.05, 0.3]), max_range=st.sampled_from([math.inf, 2.0]))
+def test_first_hits_match_the_pose_by_pose_clearance(seed: int, n: int, margin: float,
+                                                     max_range: float) -> None:
+    rng = np.random.default_rng(seed)
+    obs = PointObstacles(rng.uniform(-4.0, 4.0, size=(n, 2)), radius=0.05)
+    xs = np.cumsum(rng.normal(0.0, 0.2, size=(9, 20)), axis=1)
+    ys = np.cumsum(rng.normal(0.0, 0.2, size=(9, 20)), axis=1)
+    got = obs.first_hits(xs, ys, DISC, margin, max_range)
+    poses = np.column_stack([xs.ravel(), ys.ravel(), np.zeros(xs.size)])
+    hit = (obs.clearance(poses, DISC, max_range) <= margin).reshape(9, 20)
+    want = np.where(hit.any(axis=1), hit.argmax(axis=1), 20)
+    assert got.tolist() == want.tolist()
+    assert obs.first_hits(xs, ys, BOX, margin) is None  # rectangles take the general path

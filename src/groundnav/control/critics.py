@@ -33,6 +33,7 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
+from groundnav.control.obstacles import PointObstacles
 from groundnav.errors import GroundnavError
 from groundnav.geometry import Twist, point_to_polyline_distance, wrap_angle
 from groundnav.robot import RobotModel
@@ -331,10 +332,14 @@ def free_arc_distance(
     dx = np.where(straight, s * np.cos(th0), (np.sin(th0 + phi) - np.sin(th0)) / safe_k)
     dy = np.where(straight, s * np.sin(th0), -(np.cos(th0 + phi) - np.cos(th0)) / safe_k)
     th = th0 + sign * phi
-    poses = np.stack([x0 + sign * dx, y0 + sign * dy, th], axis=-1)  # (K, M, 3)
-    clear = obstacles.clearance(poses.reshape(-1, 3), robot, max_range).reshape(len(samples), m)
-    hit = clear <= margin
-    first = np.where(hit.any(axis=1), hit.argmax(axis=1), m)  # index of first colliding sample
+    first = None
+    if isinstance(obstacles, PointObstacles):  # compiled: bucketed, stops at the first hit
+        first = obstacles.first_hits(x0 + sign * dx, y0 + sign * dy, robot, margin, max_range)
+    if first is None:
+        poses = np.stack([x0 + sign * dx, y0 + sign * dy, th], axis=-1)  # (K, M, 3)
+        clear = obstacles.clearance(poses.reshape(-1, 3), robot, max_range)
+        hit = clear.reshape(len(samples), m) <= margin
+        first = np.where(hit.any(axis=1), hit.argmax(axis=1), m)  # first colliding sample
     dist = np.minimum(first * ds, cap)
     return np.where(np.abs(samples[:, 0]) > 1e-12, dist, cap)
 

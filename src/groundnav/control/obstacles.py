@@ -144,6 +144,71 @@ def _row_min(d, steps):  # pragma: no cover - compiled
     return out
 
 
+@njit(cache=True)
+def _bucket(ox, oy, x0, y0, size, nx, ny):  # pragma: no cover - compiled
+    """The points in a grid of nx x ny square buckets of ``size`` m from (x0, y0), CSR style:
+    bucket b holds order[start[b]:start[b + 1]]; points outside the grid are left out."""
+    n = ox.shape[0]
+    cell = np.empty(n, dtype=np.int64)
+    start = np.zeros(nx * ny + 1, dtype=np.int64)
+    for j in range(n):
+        ix = int(math.floor((ox[j] - x0) / size))
+        iy = int(math.floor((oy[j] - y0) / size))
+        if 0 <= ix < nx and 0 <= iy < ny:
+            cell[j] = iy * nx + ix
+            start[cell[j] + 1] += 1
+        else:
+            cell[j] = -1
+    for b in range(nx * ny):
+        start[b + 1] += start[b]
+    fill = start[:-1].copy()
+    order = np.empty(start[nx * ny], dtype=np.int64)
+    for j in range(n):
+        if cell[j] >= 0:
+            order[fill[cell[j]]] = j
+            fill[cell[j]] += 1
+    return start, order
+
+
+@njit(cache=True)
+def _first_hits(xs, ys, ox, oy, x0, y0, size, nx, ny, r, ro, margin, max_range):
+    # pragma: no cover - compiled
+    """Per row of the (K, M) positions, the index of the first one where a disc of radius r
+    has clearance (sqrt(d2) - r) - ro <= margin (and < max_range) to a point; M if none.
+    Only the 3 x 3 buckets around a position can hold such a point (bucket size >= r + ro +
+    margin), and each row stops at its first hit."""
+    start, order = _bucket(ox, oy, x0, y0, size, nx, ny)
+    k, m = xs.shape
+    out = np.empty(k, dtype=np.int64)
+    for i in range(k):
+        out[i] = m
+        for t in range(m):
+            x, y = xs[i, t], ys[i, t]
+            ix = int(math.floor((x - x0) / size))
+            iy = int(math.floor((y - y0) / size))
+            hit = False
+            for cy in range(max(iy - 1, 0), min(iy + 2, ny)):
+                for cx in range(max(ix - 1, 0), min(ix + 2, nx)):
+                    b = cy * nx + cx
+                    for q in range(start[b], start[b + 1]):
+                        j = order[q]
+                        dx = ox[j] - x
+                        dy = oy[j] - y
+                        d = math.sqrt(dx * dx + dy * dy) - r
+                        d -= ro
+                        if d <= margin and d < max_range:
+                            hit = True
+                            break
+                    if hit:
+                        break
+                if hit:
+                    break
+            if hit:
+                out[i] = t
+                break
+    return out
+
+
 def point_rectangle_distance(
     points: np.ndarray, pose: np.ndarray, length: float, width: float
 ) -> np.ndarray:
@@ -255,14 +320,21 @@ class PointObstacles:
         xy, bounds = _gather_xy(traj, steps)
         x_lo, y_lo, x_hi, y_hi = (float(b) for b in bounds)
         ox, oy = self._ox, self._oy
+        centre = (0.5 * (x_lo + x_hi), 0.5 * (y_lo + y_hi))
+        half = 0.5 * math.hypot(x_hi - x_lo, y_hi - y_lo)
+        # Exact cull, once per step: every trajectory's first pose is within `half` of the
+        # centre, so its clearance is at most half + (distance of the centre's nearest point)
+        # - inscribed radius; a point farther than that plus half + circumradius from the
+        # centre is farther from every pose than that bound and cannot be any row's minimum.
+        nearest = float(self._tree.query(centre)[0])
+        reach = nearest + 2.0 * half + robot.footprint_radius - robot.inscribed_radius
         if math.isfinite(max_range):
-            centre = (0.5 * (x_lo + x_hi), 0.5 * (y_lo + y_hi))
-            reach = 0.5 * math.hypot(x_hi - x_lo, y_hi - y_lo)
-            reach += robot.footprint_radius + self.radius + max_range
-            idx = self._tree.query_ball_point(centre, reach)
-            if not idx:
-                return out
-            idx = np.asarray(idx)
+            reach = min(reach, half + robot.footprint_radius + self.radius + max_range)
+        idx = self._tree.query_ball_point(centre, reach * (1.0 + 1e-9) + 1e-9)
+        if not idx:
+            return out
+        idx = np.asarray(idx)
+        if len(idx) < len(ox):
             ox, oy = ox[idx], oy[idx]
         if robot.shape == "circle":
             d = np.sqrt(_circle_min_d2(xy[0], xy[1], ox, oy)) - robot.radius
@@ -275,6 +347,26 @@ class PointObstacles:
         if math.isfinite(max_range):
             d[d >= max_range] = np.inf
         return d
+
+
+    def first_hits(self, xs: np.ndarray, ys: np.ndarray, robot: RobotModel, margin: float,
+                   max_range: float = math.inf) -> np.ndarray | None:
+        """(K,) index of the first of each row of (K, M) disc positions whose clearance is at
+        most ``margin`` (M when none): the same test as ``clearance(...) <= margin`` pose by
+        pose, with obstacles bucketed once and each row stopping at its first hit. None when
+        it does not apply (a rectangle, or a bucket grid that would be too large)."""
+        xs, ys = kernel_array(xs), kernel_array(ys)
+        k, m = xs.shape
+        if robot.shape != "circle" or self._tree is None or k == 0 or m == 0:
+            return None if robot.shape != "circle" else np.full(k, m, np.int64)
+        size = (robot.radius + self.radius + max(margin, 0.0)) * (1.0 + 1e-9) + 1e-9
+        x0, y0 = float(xs.min()) - size, float(ys.min()) - size
+        nx = int((float(xs.max()) - x0) // size) + 2
+        ny = int((float(ys.max()) - y0) // size) + 2
+        if nx * ny > 4_000_000:
+            return None
+        return _first_hits(xs, ys, self._ox, self._oy, x0, y0, size, nx, ny, robot.radius,
+                           self.radius, float(margin), float(max_range))
 
 
 def trajectory_clearance(
