@@ -44,6 +44,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from groundnav.control.dwa import _check_goal_path, _check_state
 from groundnav.control.obstacles import as_obstacles
@@ -397,39 +398,66 @@ class RPPPlanner:
 
     def arc(self, pose: Pose, cmd: Twist, horizon: float) -> np.ndarray:
         """(M, 3) poses along ``cmd`` held for ``horizon`` s (at least one ``dt``), then braking
-        to a stop at the acceleration limits, sampled along the robot model's motion."""
-        dt = self.config.dt
+        to a stop at the acceleration limits (as :meth:`_limited` towards zero), sampled along
+        the robot model's motion (:func:`_arc_poses`)."""
+        dt, lim, robot = self.config.dt, self.robot.limits, self.robot
         n_hold = max(1, math.ceil(horizon / dt - 1e-9))
-        cmds = [cmd] * n_hold
-        tw = cmd
-        for _ in range(_MAX_BRAKE_STEPS):
-            if tw.v == 0.0 and tw.omega == 0.0:
-                break
-            tw = self._limited(tw, Twist(0.0, 0.0), None)
-            cmds.append(tw)
-        return motion_samples(self.robot, pose, np.array([[c.v, c.omega] for c in cmds]), dt)
+        reach = robot.footprint_radius if robot.shape == "rectangle" else 0.0
+        return _arc_poses(pose.x, pose.y, pose.yaw, cmd.v, cmd.omega, n_hold, dt,
+                          lim.max_accel, lim.max_delta_yaw_rate, lim.min_speed, lim.max_speed,
+                          lim.max_yaw_rate, reach, _STEP, _MAX_BRAKE_STEPS)
 
 
-def motion_samples(robot: RobotModel, pose: Pose, commands: np.ndarray, dt: float) -> np.ndarray:
-    """(M, 3) poses along ``robot.step`` applied with each of the (N, 2) commands in turn: the
-    turn in place (yaw samples moving the footprint's farthest point <= ``_STEP`` m) then the
-    straight drive (<= ``_STEP`` m apart), start pose included."""
-    out = [pose.as_array()[None]]
-    x, y, yaw = pose.x, pose.y, pose.yaw
-    reach = robot.footprint_radius if robot.shape == "rectangle" else 0.0
-    for v, w in commands:
-        yaw1 = yaw + w * dt
-        if reach > 0 and w != 0.0:
-            n = max(1, math.ceil(abs(w * dt) * reach / _STEP))
-            ys = np.linspace(yaw, yaw1, n + 1)[1:]
-            out.append(np.column_stack([np.full(n, x), np.full(n, y), ys]))
-        d = v * dt
-        n = max(1, math.ceil(abs(d) / _STEP))
-        t = np.linspace(0.0, 1.0, n + 1)[1:]
-        xs, ys2 = x + t * d * math.cos(yaw1), y + t * d * math.sin(yaw1)
-        out.append(np.column_stack([xs, ys2, np.full(n, yaw1)]))
-        x, y, yaw = float(xs[-1]), float(ys2[-1]), yaw1
-    return np.vstack(out)
+@njit(cache=True)
+def _arc_poses(x, y, yaw, v, w, n_hold, dt, accel, yaw_accel, v_min, v_max, w_max, reach,
+               step, max_brake):  # pragma: no cover - compiled
+    """Poses along ``robot.step`` with (v, w) for ``n_hold`` steps, then the stop (each step
+    the command moves towards zero by the acceleration limits, the formulas of
+    ``RPPPlanner._limited``): per step the turn in place (for a footprint of circumradius
+    ``reach`` > 0, yaw samples moving its farthest point <= ``step`` m) then the straight
+    drive (<= ``step`` m apart); the start pose first."""
+    cmds = np.empty((n_hold + max_brake, 2))
+    n = 0
+    for _ in range(n_hold):
+        cmds[n, 0], cmds[n, 1] = v, w
+        n += 1
+    tv, tw = v, w
+    for _ in range(max_brake):
+        if tv == 0.0 and tw == 0.0:
+            break
+        v_lo = max(tv - accel * dt, min(v_min, tv))
+        v_hi = min(tv + accel * dt, max(v_max, tv))
+        w_lo = max(tw - yaw_accel * dt, -w_max)
+        w_hi = min(tw + yaw_accel * dt, w_max)
+        tv = min(max(0.0, v_lo), v_hi)
+        tw = min(max(0.0, w_lo), w_hi)
+        cmds[n, 0], cmds[n, 1] = tv, tw
+        n += 1
+    total = 1
+    for i in range(n):
+        if reach > 0.0 and cmds[i, 1] != 0.0:
+            total += max(1, math.ceil(abs(cmds[i, 1] * dt) * reach / step))
+        total += max(1, math.ceil(abs(cmds[i, 0] * dt) / step))
+    out = np.empty((total, 3))
+    out[0, 0], out[0, 1], out[0, 2] = x, y, yaw
+    k = 1
+    for i in range(n):
+        yaw1 = yaw + cmds[i, 1] * dt
+        if reach > 0.0 and cmds[i, 1] != 0.0:
+            m = max(1, math.ceil(abs(cmds[i, 1] * dt) * reach / step))
+            for j in range(1, m + 1):
+                out[k, 0], out[k, 1] = x, y
+                out[k, 2] = yaw1 if j == m else yaw + (yaw1 - yaw) * j / m
+                k += 1
+        d = cmds[i, 0] * dt
+        c, s = math.cos(yaw1), math.sin(yaw1)
+        m = max(1, math.ceil(abs(d) / step))
+        for j in range(1, m + 1):
+            f = j / m
+            out[k, 0], out[k, 1], out[k, 2] = x + f * d * c, y + f * d * s, yaw1
+            k += 1
+        x, y, yaw = x + d * c, y + d * s, yaw1
+    return out
 
 
 def _goal_yaw(goal: object) -> float | None:
