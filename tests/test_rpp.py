@@ -279,3 +279,14 @@ def test_params_reach_the_config_and_bad_ones_name_the_field() -> None:
 def test_bad_state_is_a_one_line_error() -> None:
     with pytest.raises(ConfigError, match=r"^pose\.x must be finite, got nan$"):
         _planner().command(Pose(math.nan, 0, 0), Twist(0, 0), (1.0, 0.0), None)
+
+
+def test_follow_global_false_still_hands_the_global_path_to_rpp() -> None:
+    data = _rpp_scenario("dwa-field").model_dump()
+    data["global_planner"] = {"type": "astar"}  # the scenario's own planner, sub-goals off
+    nav = gn.Navigator(validate_dict(data, source="t"))
+    assert not nav.parts.path_for_controller and nav.parts.global_planner is not None
+    trace = nav.run()
+    assert any("follows the global path" in e.message for e in trace.events if e.kind == "plan")
+    assert trace.outcome.value == "reached" and trace.metrics.collisions == 0
+    assert all(np.allclose(s, (10.0, 10.0)) for s in trace.subgoals)  # sub-goal: the goal only

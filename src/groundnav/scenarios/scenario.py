@@ -224,7 +224,8 @@ class GlobalPlannerSpec(BaseModel):
 
 
 class LocalPlannerSpec(BaseModel):
-    """DWA settings. ``params`` passes further DWAConfig fields (validated by DWAConfig).
+    """Controller settings. ``params`` passes further settings of the controller ``type``
+    names, validated by it (DWAConfig fields for ``dwa``, RPPConfig fields for ``rpp``).
 
     Ranges: ``v_resolution`` 1e-6 .. 100 m/s; ``yaw_rate_resolution_deg`` 1e-6 .. 3600 deg/s;
     ``dt`` 1e-4 .. 10 s; ``predict_time`` up to 60 s; gains 0 .. 1e6; numbers in ``params``
