@@ -329,3 +329,30 @@ def test_chord_shortfall_bounds_the_clearance_between_rollout_poses():
             bound = ends - float(chord_shortfall(np.array([v]), dt, disc)[0])
             assert along - disc.radius >= bound - 1e-12
     assert chord_shortfall(np.array([1.0]), 0.1, RobotModel(shape="rectangle")) == 0.0
+
+
+def _drive_at_wall(brake_check: bool, objective: str) -> float:
+    """Closest approach (m, footprint) of a robot driving at 2 m/s at a wall 3 m ahead with a
+    0.5 s horizon and 1 m/s^2 of braking (2 m to stop), goal behind the wall."""
+    import numpy as np
+
+    import groundnav as gn
+
+    wall = np.column_stack([np.full(41, 3.5), np.linspace(-2.0, 2.0, 41)])
+    cfg = gn.DWAConfig(max_speed=2.0, min_speed=0.0, max_accel=1.0, predict_time=0.5, dt=0.1,
+                       v_resolution=0.1, yaw_rate_resolution=0.1, robot_radius=0.3,
+                       objective=objective, brake_check=brake_check)
+    planner = gn.DWAPlanner(cfg)
+    pose, twist = gn.Pose(0.0, 0.0, 0.0), gn.Twist(2.0, 0.0)
+    closest = np.inf
+    for _ in range(60):
+        twist, _ = planner.command(pose, twist, (8.0, 0.0), wall)
+        pose = cfg.robot_model.step(pose, twist, 0.1)
+        closest = min(closest, float(np.hypot(*(wall - [pose.x, pose.y]).T).min()) - 0.3)
+    return closest
+
+
+@pytest.mark.parametrize("objective", ["pythonrobotics", "ros"])
+def test_brake_check_stops_before_a_wall_a_short_horizon_cannot_see(objective: str) -> None:
+    assert _drive_at_wall(False, objective) <= 0.0  # the classic check sees 1 m: too late
+    assert _drive_at_wall(True, objective) > 0.0

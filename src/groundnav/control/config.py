@@ -106,6 +106,11 @@ class WindowSettings:
         Trajectories whose footprint clearance drops to this or below are inadmissible (m).
     goal_radius : float
         A trajectory passing within this of the goal counts as arriving (m); 0 switches it off.
+    brake_check : bool
+        Also require that the robot can still stop: each rollout is extended by braking along
+        its arc at ``max_accel`` / ``max_delta_yaw_rate`` until it stands, and that tail must
+        keep clear too (Fox et al.'s admissible velocities, for any objective). Makes a short
+        ``predict_time`` safe at speed; off by default (the classic DWA checks the horizon).
 
     Raises
     ------
@@ -130,8 +135,11 @@ class WindowSettings:
     obstacle_range: float = 5.0
     safety_margin: float = 0.0
     goal_radius: float = 0.0
+    brake_check: bool = False
 
     def __post_init__(self) -> None:
+        if not isinstance(self.brake_check, bool):
+            raise ConfigError(f"brake_check must be true or false, got {self.brake_check!r}")
         _validate(self, ("v_resolution", "yaw_rate_resolution", "dt", "predict_time",
                          "obstacle_range"), ("safety_margin", "goal_radius"))
         if self.predict_time < self.dt:

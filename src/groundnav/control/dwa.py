@@ -65,6 +65,7 @@ from __future__ import annotations
 import math
 import reprlib
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -83,6 +84,7 @@ from groundnav.control.obstacles import as_obstacles, trajectory_clearance
 from groundnav.control.presets import make_preset
 from groundnav.control.window import (
     arrival_steps,
+    braking_tail,
     dynamic_window,
     n_steps,
     rollout,
@@ -354,6 +356,8 @@ class DWAPlanner:
         if stop_at_goal and win.goal_radius > 0:
             steps = arrival_steps(traj, g, win.goal_radius)
         min_clear = trajectory_clearance(obs, traj, self.robot, win.obstacle_range, steps)
+        if win.brake_check:
+            min_clear = self._braking_clearance(obs, traj, samples, steps, min_clear)
         min_clear = min_clear - chord_shortfall(samples[:, 0], win.dt, self.robot)
         if stop_at_goal:
             target = arrive_speed(state, g, lim.max_speed, lim.max_accel, lim.max_yaw_rate)
@@ -391,6 +395,18 @@ class DWAPlanner:
         evaluation = Evaluation(samples, traj, scores, cost, admissible, min_clear, chosen,
                                 window, stopped, reason)
         return cmd, evaluation
+
+    def _braking_clearance(self, obs: Any, traj: np.ndarray, samples: np.ndarray,
+                           steps: np.ndarray | None, min_clear: np.ndarray) -> np.ndarray:
+        """``min_clear`` lowered to the clearance of braking to a stop after each rollout
+        (``WindowSettings.brake_check``); rollouts that arrive at the final goal stop there."""
+        lim = self.robot.limits
+        tail = braking_tail(traj, samples, self.config.window.dt, lim.max_accel,
+                            lim.max_delta_yaw_rate)
+        tail_clear = trajectory_clearance(obs, tail, self.robot, self.config.window.obstacle_range)
+        if steps is not None:
+            tail_clear = np.where(steps < traj.shape[1], np.inf, tail_clear)
+        return np.minimum(min_clear, tail_clear)
 
     def _score(self, ctx: CriticContext, traj: np.ndarray) -> dict[str, np.ndarray]:
         """Every critic's (K,) score: prepare all, hard critics first; when nothing passes

@@ -179,3 +179,42 @@ def arrival_steps(trajectories: np.ndarray, goal: np.ndarray, radius: float) -> 
     traj = kernel_array(trajectories)
     gx, gy = (float(c) for c in np.asarray(goal, dtype=float).reshape(-1)[:2])
     return _arrival_steps(traj, gx, gy, float(radius) ** 2)
+
+
+@njit(cache=True)
+def _braking_tail(ends, samples, dt, accel, yaw_accel, steps):  # pragma: no cover - compiled
+    k = ends.shape[0]
+    out = np.empty((k, steps, 3))
+    dv, dw = accel * dt, yaw_accel * dt
+    for i in range(k):
+        x, y, yaw = ends[i, 0], ends[i, 1], ends[i, 2]
+        v, w = samples[i, 0], samples[i, 1]
+        for t in range(steps):
+            v = max(v - dv, 0.0) if v > 0.0 else min(v + dv, 0.0)
+            w = max(w - dw, 0.0) if w > 0.0 else min(w + dw, 0.0)
+            yaw += w * dt
+            x += v * dt * math.cos(yaw)
+            y += v * dt * math.sin(yaw)
+            out[i, t, 0], out[i, t, 1], out[i, t, 2] = x, y, yaw
+    return out
+
+
+def braking_tail(trajectories: np.ndarray, samples: np.ndarray, dt: float, max_accel: float,
+                 max_yaw_accel: float) -> np.ndarray:
+    """(K, S, 3) poses of braking to a stop after each rollout's last pose: speed and yaw rate
+    fall by ``max_accel * dt`` and ``max_yaw_accel * dt`` per step (the ``robot.py`` model:
+    turn, then drive), S steps being enough for the fastest sample to stand still.
+
+    Examples
+    --------
+    >>> traj = np.zeros((1, 1, 3))
+    >>> tail = braking_tail(traj, np.array([[1.0, 0.0]]), 0.1, 2.0, 1.0)
+    >>> tail.shape, round(float(tail[0, -1, 0]), 3)  # 0.08 + 0.06 + 0.04 + 0.02 + 0
+    ((1, 5, 3), 0.2)
+    """
+    s = kernel_array(samples).reshape(-1, 2)
+    ends = kernel_array(np.asarray(trajectories)[:, -1, :])
+    t_stop = max(float(np.abs(s[:, 0]).max(initial=0.0)) / max_accel,
+                 float(np.abs(s[:, 1]).max(initial=0.0)) / max_yaw_accel)
+    steps = max(1, min(int(math.ceil(t_stop / dt - 1e-9)), 10_000))
+    return _braking_tail(ends, s, float(dt), float(max_accel), float(max_yaw_accel), steps)
