@@ -475,3 +475,25 @@ def test_ignore_yaw_loads_a_rotated_ros_map(shared_data) -> None:
     assert loaded.exit_code == 0, loaded.stderr
     # 10 x 10 cells of 0.1 m from (2, 3): along the free bottom row, then up the free column
     assert json.loads(loaded.stdout)["points"][-1] == [2.95, 3.95]
+
+
+def test_sweep_all_controllers_runs_each_controller_and_objective(tmp_path) -> None:
+    from typer.testing import CliRunner as _Runner
+
+    from groundnav.cli import app as _app
+    from groundnav.registry import CONTROLLERS, OBJECTIVES
+
+    out = tmp_path / "c"
+    res = _Runner().invoke(_app, ["sweep", "dwa-field", "--all-controllers", "--out", str(out),
+                                  "--json", "--workers", "1"])
+    assert res.exit_code == 0, res.output
+    import json as _json
+
+    rows = _json.loads(res.output)["rows"]
+    pairs = {(r["local_planner.type"], r["local_planner.objective"]) for r in rows}
+    assert {("dwa", o) for o in OBJECTIVES.names()} <= pairs
+    assert {t for t, _ in pairs} == set(CONTROLLERS.names())
+    assert all(r["outcome"] == "reached" for r in rows), rows
+    bad = _Runner().invoke(_app, ["sweep", "dwa-field", "--all-controllers", "--param", "x.y",
+                                  "--values", "1"])
+    assert bad.exit_code == 2 and "--all-controllers" in bad.output

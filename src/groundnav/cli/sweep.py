@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path as FsPath
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -40,6 +40,11 @@ def sweep(
     all_dwa: Annotated[
         bool, typer.Option("--all-dwa", help="Vary every DWA parameter one at a time.")
     ] = False,
+    all_controllers: Annotated[
+        bool, typer.Option("--all-controllers",
+                           help="One run per controller (DWA with each objective, mppi, rpp, "
+                                "plug-ins).")
+    ] = False,
     out: Annotated[
         FsPath | None,
         typer.Option(help="Output folder (default sweep-<scenario>-<param>/).",
@@ -71,6 +76,22 @@ def sweep(
 
     check_scenario_arg(scenario)
     params, raw = list(param or []), list(values or [])
+    if all_controllers:
+        if params or raw or all_dwa:
+            raise ConfigError("--all-controllers chooses the runs itself; drop --param/--values"
+                              "/--all-dwa")
+        from groundnav.experiments.sweep import controller_specs
+
+        sc = get_scenario(scenario)
+        keys, specs = controller_specs(sc)
+        check_executor(workers, executor, scheduler)
+        folder = check_output_path("--out", out or FsPath(f"sweep-{sc.name}-controllers"),
+                                   "folder")
+        with progress_bar(f"sweep {sc.name} (all controllers)", not as_json) as cb:
+            res = run_sweep(sc, keys, [], folder, workers, executor, scheduler, resume, cb,
+                            specs=specs)
+        _report(res, as_json)
+        return
     if all_dwa:
         if params or raw:
             raise ConfigError("--all-dwa chooses the parameters itself; drop --param/--values")
@@ -105,6 +126,13 @@ def sweep(
     with progress_bar(f"sweep {scenario}", not as_json) as cb:
         res = run_sweep(scenario, params, parsed, folder, workers, executor, scheduler, resume,
                         cb)
+    _report(res, as_json)
+
+
+def _report(res: Any, as_json: bool) -> None:
+    """Print a finished sweep's table (or JSON) and exit 130 / 1 when interrupted / failing."""
+    from groundnav.experiments.sweep import failed_runs
+
     if as_json:
         typer.echo(json.dumps({"out_dir": str(res.out_dir), "completed": res.completed,
                                "rows": res.records()}))

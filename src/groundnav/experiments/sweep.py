@@ -154,11 +154,13 @@ def run_sweep(
     progress: ProgressFn | None = None,
     run_fn: str | None = None,
     figures: bool = True,
+    specs: Sequence[RunSpec] | None = None,
 ) -> SweepResult:
     """Run the full grid of ``params`` x ``values`` and write the tables and figures (see the
     module doc). ``scenario_name_or_path`` may also be a Scenario object; ``run_fn`` is a
     ``"module:function"`` path (default
-    :data:`~groundnav.experiments.execution.DEFAULT_RUN_FN`, the navigator)."""
+    :data:`~groundnav.experiments.execution.DEFAULT_RUN_FN`, the navigator). ``specs`` replaces
+    the grid by explicit runs (each with a value for every one of ``params``)."""
     from groundnav.scenarios import get_scenario
 
     if isinstance(scenario_name_or_path, (str, FsPath)):
@@ -167,7 +169,8 @@ def run_sweep(
     else:
         scenario = scenario_name_or_path
         label = scenario.name
-    specs = plan_sweep(scenario, params, values)
+    if specs is None:
+        specs = plan_sweep(scenario, params, values)
     check_executor(workers, executor, scheduler)
     params = list(params)
     out = FsPath(out_dir) if out_dir is not None else default_out_dir(label, params)
@@ -304,6 +307,23 @@ def dwa_parameter_values(scenario: Any) -> dict[str, list]:
         "local_planner.obstacle_cost_gain": gains(lp.obstacle_cost_gain),
         "robot.radius": _scaled(r.radius, (0.5, 1.0, 1.5)),
     }
+
+
+def controller_specs(scenario: Any) -> tuple[list[str], list[RunSpec]]:
+    """One run per registered controller, DWA once per objective: the parameters
+    (``local_planner.type``, ``local_planner.objective``) and the runs. The objective column of a
+    controller other than DWA is the scenario's own (it does not use it)."""
+    from groundnav.registry import CONTROLLERS, OBJECTIVES
+
+    params = ["local_planner.objective", "local_planner.type"]
+    own = scenario.local_planner.objective
+    runs = [{"local_planner.type": "dwa", "local_planner.objective": o}
+            for o in OBJECTIVES.names()]
+    runs += [{"local_planner.type": c, "local_planner.objective": own}
+             for c in CONTROLLERS.names() if c != "dwa"]
+    for r in runs:
+        scenario.with_overrides(r)  # refuse a broken plug-in before the first run
+    return params, [RunSpec(f"{i:04d}", dict(sorted(r.items()))) for i, r in enumerate(runs)]
 
 
 def all_dwa_sweep(
