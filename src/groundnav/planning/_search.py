@@ -137,102 +137,214 @@ def _begin(start, goal, width, weight, resolution, octile, ints, floats):  # pra
     return off, use_h, gr, gc, hw, tie
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _sift_down_g(heap_node, heap_key, heap_g, pos, size, node, key, gv):  # pragma: no cover
+    """:func:`_sift_down` for the lean kernel's heap, whose entries also carry their g."""
+    i = 0
+    while True:
+        child = 4 * i + 1
+        if child >= size:
+            break
+        cf = heap_key[child]
+        if child + 4 <= size:  # all four children: unrolled, no loop bounds
+            first = child
+            f1 = heap_key[first + 1]
+            f2 = heap_key[first + 2]
+            f3 = heap_key[first + 3]
+            if f1 < cf:
+                cf = f1
+                child = first + 1
+            if f2 < cf:
+                cf = f2
+                child = first + 2
+            if f3 < cf:
+                cf = f3
+                child = first + 3
+        else:
+            for j in range(child + 1, size):
+                if heap_key[j] < cf:
+                    cf = heap_key[j]
+                    child = j
+        if cf < key:
+            cn = heap_node[child]
+            heap_node[i] = cn
+            heap_key[i] = cf
+            heap_g[i] = heap_g[child]
+            pos[cn] = i
+            i = child
+        else:
+            break
+    heap_node[i] = node
+    heap_key[i] = key
+    heap_g[i] = gv
+    pos[node] = i
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _sift_up_g(heap_node, heap_key, heap_g, pos, i, node, key, gv):  # pragma: no cover
+    """:func:`_sift_up` for the lean kernel's heap, whose entries also carry their g."""
+    while i > 0:
+        up = (i - 1) >> 2
+        uf = heap_key[up]
+        if key < uf:
+            un = heap_node[up]
+            heap_node[i] = un
+            heap_key[i] = uf
+            heap_g[i] = heap_g[up]
+            pos[un] = i
+            i = up
+        else:
+            break
+    heap_node[i] = node
+    heap_key[i] = key
+    heap_g[i] = gv
+    pos[node] = i
+
+
 @njit(cache=True, nogil=True)
 def _best_first(
     blocked,  # uint8[(rows+2)*(cols+2)] padded, row-major, border blocked; nonzero = blocked
+    half_penalty,  # float64[n] padded (or empty: unweighted): edge cost = L (1 + hp[u] + hp[v])
     width,  # padded row length (cols + 2)
-    cols,  # unpadded row length, for the output indices
     start,  # padded flat index
     goal,  # padded flat index; < 0: no goal, run to exhaustion (all costs)
     weight,
     connectivity,
     corner_cutting,
     resolution,
-    reset,  # restore pos to -2 on every touched cell before returning
-    ints,  # int32[5, N]: parent, pos, heap_node, order (out), path (out)
-    floats,  # float64[2, N]: g, heap key
+    pos,  # int32[n]: -2 unseen, -1 closed, >= 0 heap slot; -2 everywhere on entry and exit
+    par,  # uint8[n]: move index k that reached the cell (255 at the start)
+    heap_node,  # int32[n]
+    heap_key,  # float64[n]: f - _TIE * g
+    heap_g,  # float64[n]: g of the open entry (closed cells need no g: never reopened)
+    order,  # int32[n] out: padded cells in expansion order
+    gout,  # float64[n] padded, or empty: receives g of every reached cell (all-costs queries)
 ):  # pragma: no cover - compiled
-    """Search from ``start``; returns (found, goal cost, expanded count, path length).
+    """Search from ``start``; returns (found, goal cost, expanded count, open count).
 
-    The blocked border makes every neighbour index valid, so there are no bounds checks.
-    ``order`` and ``path`` receive unpadded flat indices (row * cols + col).
+    g lives in the heap entries, not in a per-cell array: with a consistent heuristic a closed
+    cell is never reopened, so only open cells need their g (and the parent is one byte, the
+    move that reached the cell). Per cell the search touches 5 bytes (pos, par) besides the
+    grid; the blocked border makes every neighbour index valid, so there are no bounds checks.
     """
-    parent = ints[0]
-    pos = ints[1]  # -2 unseen (g, parent invalid), -1 closed, >= 0 position in the heap
-    heap_node = ints[2]
-    order = ints[3]
-    path = ints[4]
-    g = floats[0]
-    heap_f = floats[1]  # key = f - _TIE * g: equal f is broken towards larger g
-    straight = resolution
-    diag = resolution * np.sqrt(2.0)
+    off = np.empty(8, dtype=np.int64)
+    side = np.empty(8, dtype=np.int64)  # diagonal k: the other side cell is node + _DC[k]
+    step = np.empty(8, dtype=np.float64)
+    for k in range(8):
+        off[k] = _DR[k] * width + _DC[k]
+        side[k] = _DR[k] * width
+        step[k] = resolution * np.sqrt(2.0) if k >= 4 else resolution
+    weighted = half_penalty.shape[0] > 0
+    record_g = gout.shape[0] > 0
     octile = connectivity == 8
-    off, use_h, gr, gc, hw, tie = _begin(
-        start, goal, width, weight, resolution, octile, ints, floats
-    )
+    use_h = weight > 0.0 and goal >= 0
+    hw = weight * resolution
+    tie = 1.0 - _TIE if use_h else 1.0
+    gr = 0
+    gc = 0
+    if goal >= 0:
+        gr = goal // width
+        gc = goal - gr * width
+    inv_w = 1.0 / width
+    h0 = 0.0
+    if use_h:
+        sr = start // width
+        h0 = _heuristic(abs(start - sr * width - gc), abs(sr - gr), hw, octile)
+    heap_node[0] = start
+    heap_key[0] = h0
+    heap_g[0] = 0.0
+    pos[start] = 0
+    par[start] = 255
     size = 1
     n_exp = 0
     found = False
+    cost = np.inf
 
     while size > 0:
         node = heap_node[0]
-        gn = g[node]
+        gn = heap_g[0]
         pos[node] = -1
         size -= 1
         if size > 0:  # the last entry replaces the root
-            _sift_down(heap_node, heap_f, pos, size, heap_node[size], heap_f[size])
-        r = node // width
-        c = node - r * width
-        order[n_exp] = (r - 1) * cols + c - 1
+            _sift_down_g(heap_node, heap_key, heap_g, pos, size, heap_node[size],
+                         heap_key[size], heap_g[size])
+        order[n_exp] = node
         n_exp += 1
+        if record_g:
+            gout[node] = gn
         if node == goal:
             found = True
+            cost = gn
             break
+        r = 0
+        c = 0
+        if use_h:  # row and column by a float division (exact for any grid that fits memory)
+            r = int(node * inv_w)
+            if r * width > node:
+                r -= 1
+            elif (r + 1) * width <= node:
+                r += 1
+            c = node - r * width
+        hp = half_penalty[node] if weighted else 0.0
 
         for k in range(connectivity):
             nb = node + off[k]
             if blocked[nb]:
                 continue
-            if k >= 4:
-                if not corner_cutting and (
-                    blocked[node + off[k] - _DC[k]] or blocked[node + _DC[k]]
-                ):
-                    continue
-                ng = gn + diag
-            else:
-                ng = gn + straight
-            p = _slot(pos, g, nb, ng, size)
-            if p < 0:
+            p = pos[nb]
+            if p == -1:
                 continue
-            if p == size:
+            if k >= 4 and not corner_cutting:
+                if blocked[node + side[k]] or blocked[node + _DC[k]]:
+                    continue
+            ng = gn + step[k]
+            if weighted:
+                ng += step[k] * (hp + half_penalty[nb])
+            if p >= 0:
+                if ng >= heap_g[p]:
+                    continue
+            else:
+                p = size
                 size += 1
-            g[nb] = ng
-            parent[nb] = node
+            par[nb] = k
             f = ng * tie
             if use_h:
                 f += _heuristic(abs(c + _DC[k] - gc), abs(r + _DR[k] - gr), hw, octile)
-            _sift_up(heap_node, heap_f, pos, p, nb, f)
+            _sift_up_g(heap_node, heap_key, heap_g, pos, p, nb, f, ng)
 
+    if record_g:
+        for i in range(size):
+            gout[heap_node[i]] = heap_g[i]
+    return found, cost, n_exp, size
+
+
+@njit(cache=True, nogil=True)
+def _finish(pos, par, heap_node, order, n_exp, size, goal, width, cols, reset):
+    """Unpadded flat cells of the path start..``goal`` (empty if ``goal < 0``); with ``reset``
+    restores ``pos`` to unseen (-2) on every cell the search touched."""
+    length = 0
+    if goal >= 0:
+        n = goal
+        while True:
+            length += 1
+            k = par[n]
+            if k == 255:
+                break
+            n -= _DR[k] * width + _DC[k]
+    path = np.empty(length, dtype=np.int64)
+    n = goal
+    for j in range(length - 1, -1, -1):
+        r = n // width
+        path[j] = (r - 1) * cols + n - r * width - 1
+        if j > 0:
+            k = par[n]
+            n -= _DR[k] * width + _DC[k]
     if reset:
         for i in range(size):
             pos[heap_node[i]] = -2
         for j in range(n_exp):
-            r = order[j] // cols
-            pos[(r + 1) * width + order[j] - r * cols + 1] = -2
-    cost = np.inf
-    length = 0
-    if found:
-        cost = g[goal]
-        n = goal
-        while n != -1:
-            length += 1
-            n = parent[n]
-        n = goal
-        for j in range(length - 1, -1, -1):
-            r = n // width
-            path[j] = (r - 1) * cols + n - r * width - 1
-            n = parent[n]
-    return found, cost, n_exp, length
+            pos[order[j]] = -2
+    return path
 
 
 @njit(cache=True, nogil=True)
@@ -365,10 +477,10 @@ def _zone_first(
 
 
 @njit(cache=True, nogil=True)
-def _extract_all(ints, floats, rows, cols, costs, parent):
-    """Unpadded per-cell costs (inf if unreached) and parents (-1); resets ``pos`` to unseen."""
+def _extract_all(pos, par, gout, rows, cols, costs, parent):
+    """Unpadded per-cell costs (inf if unreached) and parents (-1) after an all-costs query of
+    :func:`_best_first`; resets ``pos`` to unseen."""
     width = cols + 2
-    pos = ints[1]
     for r in range(rows):
         for c in range(cols):
             node = (r + 1) * width + c + 1
@@ -377,18 +489,17 @@ def _extract_all(ints, floats, rows, cols, costs, parent):
                 costs[i] = np.inf
                 parent[i] = -1
             else:
-                costs[i] = floats[0, node]
-                p = ints[0, node]
-                if p < 0:
+                costs[i] = gout[node]
+                k = par[node]
+                if k == 255:
                     parent[i] = -1
                 else:
-                    pr = p // width
-                    parent[i] = (pr - 1) * cols + p - pr * width - 1
+                    parent[i] = i - _DR[k] * cols - _DC[k]
                 pos[node] = -2
 
 
 class Workspace:
-    """Preallocated work buffers for padded grids of ``n`` cells (reused between queries).
+    """Preallocated work buffers of :func:`_zone_first` for padded grids of ``n`` cells.
 
     Between queries every ``pos`` entry is -2 (unseen); the kernel restores the cells it touched,
     so a query costs O(touched cells), not O(cells).
@@ -401,31 +512,68 @@ class Workspace:
         self.floats = np.empty((2, n), dtype=np.float64)
 
 
+class LeanWorkspace:
+    """Preallocated buffers of :func:`_best_first` for padded grids of ``n`` cells.
+
+    Only ``pos`` (4 bytes per cell, -2 between queries) is written up front; the other arrays
+    are ``np.empty``, so the operating system maps their pages only where a search writes:
+    ``par`` (1 byte per reached cell) and prefixes of the heap and the expansion order.
+    """
+
+    def __init__(self, n: int) -> None:
+        self.n = n
+        self.pos = np.full(n, -2, dtype=np.int32)
+        self.par = np.empty(n, dtype=np.uint8)
+        self.heap_node = np.empty(n, dtype=np.int32)
+        self.heap_key = np.empty(n, dtype=np.float64)
+        self.heap_g = np.empty(n, dtype=np.float64)
+        self.order = np.empty(n, dtype=np.int32)
+
+
 _local = threading.local()
 
 
 _KEEP = 2
+_NO_FLOATS = np.empty(0, dtype=np.float64)
 
 
-def workspace(n: int) -> Workspace:
-    """This thread's workspace for ``n`` cells (keeps the two most recently used sizes)."""
-    cache: dict[int, Workspace] | None = getattr(_local, "cache", None)
+def _cached(name: str, n: int, make):
+    cache: dict[int, object] | None = getattr(_local, name, None)
     if cache is None:
-        cache = _local.cache = {}
+        cache = {}
+        setattr(_local, name, cache)
     ws = cache.pop(n, None)
     if ws is None:
-        ws = Workspace(n)
+        ws = make(n)
         while len(cache) >= _KEEP:
             cache.pop(next(iter(cache)))
     cache[n] = ws
     return ws
 
 
+def workspace(n: int) -> Workspace:
+    """This thread's :class:`Workspace` for ``n`` cells (keeps the two most recently used)."""
+    return _cached("cache", n, Workspace)
+
+
+def lean_workspace(n: int) -> LeanWorkspace:
+    """This thread's :class:`LeanWorkspace` for ``n`` cells (keeps the two most recently used)."""
+    return _cached("lean", n, LeanWorkspace)
+
+
+def clear_workspaces() -> None:
+    """Drop this thread's cached work buffers (frees their memory)."""
+    for name in ("cache", "lean"):
+        getattr(_local, name, {}).clear()
+
+
 @dataclass(frozen=True, eq=False)
 class SearchResult:
     """Kernel output: flat-index ``path`` and ``order``; ``costs``/``parent`` only if asked.
 
-    ``phases`` (zone search only): the phase of each path cell, ESCAPE, FREE or APPROACH.
+    ``order`` is empty unless the exploration was recorded; ``n_expanded`` (None: the length
+    of ``order``) counts the expansions either way. ``phases`` (zone search only): the phase of
+    each path cell, ESCAPE, FREE or APPROACH.
     """
 
     found: bool
@@ -435,10 +583,12 @@ class SearchResult:
     costs: np.ndarray | None = None
     parent: np.ndarray | None = None
     phases: np.ndarray | None = None
+    n_expanded: int | None = None
 
     @property
     def expanded(self) -> int:
-        return len(self.order)
+        """Nodes taken off the open list."""
+        return len(self.order) if self.n_expanded is None else self.n_expanded
 
 
 def pad_blocked(occupied: np.ndarray) -> np.ndarray:
@@ -475,6 +625,8 @@ def search_padded(
     resolution: float = 1.0,
     *,
     full: bool = False,
+    half_penalty: np.ndarray | None = None,
+    record: bool = True,
 ) -> SearchResult:
     """Run the kernel on a :func:`pad_blocked` array; ``start``/``goal`` are unpadded flat
     indices (``goal < 0`` runs to exhaustion, use weight 0). Results use unpadded indices.
@@ -482,10 +634,13 @@ def search_padded(
     With ``full=True`` the result also carries ``costs`` (inf where unreached) and ``parent``
     (-1 where unreached or at the start) for every cell, in O(cells) extra; costs are exact for
     expanded cells (all reached cells when ``goal < 0``), tentative for cells still open.
+    ``half_penalty`` (padded flat float64, >= 0, see :func:`half_penalties`) weights the edges:
+    a step of length L between cells u and v costs ``L * (1 + hp[u] + hp[v])``. With
+    ``record=False`` the result's ``order`` is empty (``n_expanded`` still counts).
     Inputs are assumed validated by the caller (planners.py does it).
     """
     width = cols + 2
-    ws = workspace((rows + 2) * width)
+    ws = lean_workspace((rows + 2) * width)
 
     r, c = divmod(int(start), cols)
     s = (r + 1) * width + c + 1
@@ -493,33 +648,62 @@ def search_padded(
     if goal >= 0:
         r, c = divmod(int(goal), cols)
         t = (r + 1) * width + c + 1
-    found, cost, n_exp, length = _best_first(
+    gout = np.empty(ws.n, dtype=np.float64) if full else _NO_FLOATS
+    hp = _NO_FLOATS if half_penalty is None else half_penalty
+    found, cost, n_exp, size = _best_first(
         padded,
+        hp,
         width,
-        cols,
         s,
         t,
         float(weight),
         int(connectivity),
         bool(corner_cutting),
         float(resolution),
-        not full,
-        ws.ints,
-        ws.floats,
+        ws.pos,
+        ws.par,
+        ws.heap_node,
+        ws.heap_key,
+        ws.heap_g,
+        ws.order,
+        gout,
     )
+    order = _unpad(ws.order[:n_exp], width, cols) if record else np.empty(0, dtype=np.int64)
+    path = _finish(ws.pos, ws.par, ws.heap_node, ws.order, n_exp, size, t if found else -1,
+                   width, cols, not full)
     costs = parent = None
     if full:
         costs = np.empty(rows * cols, dtype=np.float64)
         parent = np.empty(rows * cols, dtype=np.int64)
-        _extract_all(ws.ints, ws.floats, rows, cols, costs, parent)
+        _extract_all(ws.pos, ws.par, gout, rows, cols, costs, parent)
     return SearchResult(
         found=bool(found),
         cost=float(cost),
-        path=ws.ints[4, :length].astype(np.int64),
-        order=ws.ints[3, :n_exp].astype(np.int64),
+        path=path,
+        order=order,
         costs=costs,
         parent=parent,
+        n_expanded=int(n_exp),
     )
+
+
+def _unpad(nodes: np.ndarray, width: int, cols: int) -> np.ndarray:
+    """Unpadded flat indices (int64) of padded flat indices."""
+    r, c = np.divmod(nodes.astype(np.int64), width)
+    return (r - 1) * cols + c - 1
+
+
+def half_penalties(penalty: np.ndarray) -> np.ndarray:
+    """Padded flat read-only ``penalty / 2`` (float64, 0 on the border) for the kernels'
+    ``half_penalty``: the per-cell penalty p makes a step of length L from u to v cost
+    ``L * (1 + (p[u] + p[v]) / 2)`` (the trapezoid rule along the step)."""
+    p = np.asarray(penalty, dtype=np.float64)
+    rows, cols = p.shape
+    padded = np.zeros((rows + 2, cols + 2))
+    padded[1:-1, 1:-1] = 0.5 * p
+    flat = padded.reshape(-1)
+    flat.setflags(write=False)
+    return flat
 
 
 def search(
@@ -534,12 +718,16 @@ def search(
     resolution: float = 1.0,
     *,
     full: bool = False,
+    penalty: np.ndarray | None = None,
 ) -> SearchResult:
-    """Like :func:`search_padded` on a flat unpadded blocked array (pads it: O(cells) copy).
+    """Like :func:`search_padded` on a flat unpadded blocked array (pads it: O(cells) copy);
+    ``penalty`` (unpadded, rows x cols, >= 0) is the per-cell edge penalty of
+    :func:`half_penalties`.
 
     Callers that run many queries on one grid should pad once with :func:`pad_blocked`.
     """
     padded = pad_blocked(np.asarray(blocked).reshape(rows, cols).astype(bool))
+    hp = None if penalty is None else half_penalties(np.asarray(penalty).reshape(rows, cols))
     return search_padded(
         padded,
         rows,
@@ -551,6 +739,7 @@ def search(
         corner_cutting,
         resolution,
         full=full,
+        half_penalty=hp,
     )
 
 
