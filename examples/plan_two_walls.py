@@ -9,10 +9,13 @@ from groundnav.viz.plot import plot_compare, save_figure
 
 scenario = gn.get_scenario("two-walls")
 grid, _, _ = known_map(scenario)  # 2 m cells rasterised from the wall points
-paths = [
-    gn.plan(grid, (-5, -5), (50, 50), planner="dijkstra", robot_radius=1.0),
-    gn.plan(grid, (-5, -5), (50, 50), planner="astar", weight=1.0, robot_radius=1.0),
-    gn.plan(grid, (-5, -5), (50, 50), planner="astar", weight=3.0, robot_radius=1.0),
+paths = [  # record_explored: the figure shows the explored cells
+    gn.plan(grid, (-5, -5), (50, 50), planner="dijkstra", robot_radius=1.0,
+            record_explored=True),
+    gn.plan(grid, (-5, -5), (50, 50), planner="astar", weight=1.0, robot_radius=1.0,
+            record_explored=True),
+    gn.plan(grid, (-5, -5), (50, 50), planner="astar", weight=3.0, robot_radius=1.0,
+            record_explored=True),
 ]
 for p in paths:
     print(f"{p.planner:8s} w={p.weight:g}: cost {p.cost:.2f} m, {p.expanded} cells expanded")

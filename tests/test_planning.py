@@ -104,7 +104,7 @@ def check_path(
         total += step_length(a, b, grid.resolution)
     assert path.cost == pytest.approx(total, rel=1e-12, abs=1e-12)
     assert path.expanded >= 1
-    assert len(path.explored) == path.expanded
+    assert path.explored.shape == (0, 2)  # not recorded unless asked (record_explored)
 
 
 # ----------------------------------------------------------------- (1) optimality vs csgraph
@@ -478,7 +478,7 @@ def check_zone_path(
             assert not sides[b[0], a[1]] and not sides[a[0], b[1]], ("corner cut", a, b)
         total += grid.resolution * (SQRT2 if dr and dc else 1.0)
     assert path.cost == pytest.approx(total, rel=1e-12, abs=1e-12)
-    assert len(path.explored) == path.expanded >= 1
+    assert path.expanded >= 1 and path.explored.shape == (0, 2)
     names = [n for n, c in (("start", start), ("goal", goal)) if zone[c] and start != goal]
     assert len(path.notes) == len(names)
     for note, name in zip(path.notes, names, strict=True):

@@ -206,7 +206,7 @@ def test_plot_search_artists(grid: OccupancyGrid) -> None:
 def test_plot_search_on_given_axes_and_real_plan(grid: OccupancyGrid) -> None:
     from groundnav.planning import plan
 
-    path = plan(grid, (1.25, -1.75), (5.75, 0.25), "dijkstra")
+    path = plan(grid, (1.25, -1.75), (5.75, 0.25), "dijkstra", record_explored=True)
     fig = Figure()
     ax = fig.add_subplot()
     assert plot_search(grid, path, ax=ax, title="custom") is fig

@@ -188,7 +188,9 @@ def plan(
 
     from groundnav.experiments.planning import compare_planners
 
-    result = compare_planners(problem, parsed, connectivity, corner_cutting)
+    # the figures and animations show the explored cells: record them only for those
+    result = compare_planners(problem, parsed, connectivity, corner_cutting,
+                              record_explored=bool(plot or animate))
     if compare:
         _print_comparison(result, as_json)
     else:

@@ -73,7 +73,8 @@ def _grid_part(out: FsPath, step: Callable[[str], None]) -> list[str]:
 
     step("planning with 4 planners")
     specs = [("dijkstra", 0.0), ("astar", 0.0), ("astar", 1.0), ("astar", 3.0)]
-    res = compare_planners(scenario_problem(get_scenario("two-walls")), specs)
+    res = compare_planners(scenario_problem(get_scenario("two-walls")), specs,
+                           record_explored=True)
     step("writing two-walls-compare.png")
     save_figure(plot_compare(res.grid, res.paths, labels=res.labels, inflated=res.robot_radius),
                 out / "two-walls-compare.png")

@@ -118,9 +118,11 @@ def compare_planners(
     specs: Sequence[tuple[str, float]],
     connectivity: int = 8,
     corner_cutting: bool = False,
+    record_explored: bool = False,
 ) -> PlanResult:
     """Run every (planner, weight) spec on ``problem``, timing each query (ms) after building
-    the shared distance field and inflated grid once (``PlanResult.prep_ms``)."""
+    the shared distance field and inflated grid once (``PlanResult.prep_ms``);
+    ``record_explored`` keeps each path's explored cells (for plots and animations)."""
     warm_up()
     t0 = time.perf_counter()
     problem.grid.distance_field()
@@ -135,7 +137,7 @@ def compare_planners(
         t0 = time.perf_counter()
         path = plan(problem.grid, problem.start, problem.goal, planner=planner, weight=weight,
                     robot_radius=problem.robot_radius, connectivity=connectivity,
-                    corner_cutting=corner_cutting)
+                    corner_cutting=corner_cutting, record_explored=record_explored)
         times.append((time.perf_counter() - t0) * 1e3)
         paths.append(path)
         labels.append(label(planner, weight))

@@ -114,6 +114,12 @@ def grid_planner(
     robot_radius: float = 0.0,
     connectivity: int = 8,
     corner_cutting: bool = False,
+    *,
+    record_explored: bool = False,
+    cost_weight: float = 0.0,
+    neutral_cost: float = 50.0,
+    inflation_radius: float = 0.55,
+    cost_scaling_factor: float = 3.0,
 ) -> AStar | Dijkstra:
     """Grid planner instance from keyword options; ``weight`` is ignored by ``"dijkstra"``.
 
@@ -129,6 +135,11 @@ def grid_planner(
         4 or 8.
     corner_cutting : bool
         Allow diagonal steps past an occupied orthogonal neighbour.
+    record_explored : bool
+        Keep the expanded cells in ``Path.explored`` (for plots); off: an empty (0, 2) array.
+    cost_weight, neutral_cost, inflation_radius, cost_scaling_factor
+        Graded costmap costs (``groundnav.planning.planners``); ``cost_weight=0`` turns them
+        off.
 
     Returns
     -------
@@ -155,6 +166,11 @@ def grid_planner(
         "robot_radius": robot_radius,
         "connectivity": connectivity,
         "corner_cutting": corner_cutting,
+        "record_explored": record_explored,
+        "cost_weight": cost_weight,
+        "neutral_cost": neutral_cost,
+        "inflation_radius": inflation_radius,
+        "cost_scaling_factor": cost_scaling_factor,
     }
     if cls is AStar:
         kwargs["weight"] = weight
@@ -170,6 +186,7 @@ def plan(
     robot_radius: float = 0.0,
     connectivity: int = 8,
     corner_cutting: bool = False,
+    **options: Any,
 ) -> Path:
     """Plan from world point ``start`` (x, y) to ``goal`` (x, y) in metres.
 
@@ -184,6 +201,8 @@ def plan(
         World points (x, y) in m.
     planner, weight, robot_radius, connectivity, corner_cutting
         As in :func:`grid_planner` (``robot_radius`` in m).
+    **options
+        The keyword-only options of :func:`grid_planner` (``record_explored``, the cost model).
 
     Returns
     -------
@@ -214,7 +233,7 @@ def plan(
 (2.5, 0.5) (cell (0, 2)): they are not connected under robot_radius=0 m, connectivity=8, \
 corner_cutting=False (3 cells explored)
     """
-    p = grid_planner(planner, weight, robot_radius, connectivity, corner_cutting)
+    p = grid_planner(planner, weight, robot_radius, connectivity, corner_cutting, **options)
     return p.plan(grid, start, goal)
 
 
@@ -227,6 +246,7 @@ def plan_cells(
     robot_radius: float = 0.0,
     connectivity: int = 8,
     corner_cutting: bool = False,
+    **options: Any,
 ) -> Path:
     """Like :func:`plan` but between grid cells (row, col); end points are cell centres.
 
@@ -236,7 +256,7 @@ def plan_cells(
         The raw map.
     start_cell, goal_cell : pair of int
         Cells (row, col).
-    planner, weight, robot_radius, connectivity, corner_cutting
+    planner, weight, robot_radius, connectivity, corner_cutting, **options
         As in :func:`grid_planner`.
 
     Returns
@@ -256,5 +276,5 @@ def plan_cells(
     >>> path.cost, path.planner, path.points[0].tolist()
     (5.0, 'dijkstra', [0.5, 0.5])
     """
-    p = grid_planner(planner, weight, robot_radius, connectivity, corner_cutting)
+    p = grid_planner(planner, weight, robot_radius, connectivity, corner_cutting, **options)
     return p.plan_cells(grid, start_cell, goal_cell)

@@ -352,6 +352,7 @@ def _zone_first(
     raw,  # uint8[n] padded raw grid, border blocked; nonzero = occupied
     zone,  # uint8[n] padded; nonzero = inflation-zone cell (raw free, inflated blocked)
     clearance,  # float64[n] padded clearance (m)
+    half_penalty,  # float64[n] padded (or empty): edge cost = L (1 + hp[u] + hp[v])
     width,  # padded row length (cols + 2)
     start,  # padded flat index
     goal,  # padded flat index; < 0: stop at the first free-phase node (can ``start`` leave?)
@@ -392,6 +393,7 @@ def _zone_first(
     n_exp = 0
     found = False
     last = -1
+    weighted = half_penalty.shape[0] > 0
 
     while size > 0:
         node = heap_node[0]
@@ -441,9 +443,12 @@ def _zone_first(
                         continue
                     if not in_zone and not nb_zone and (zone[a] or zone[b]):
                         continue
-                ng = gn + diag
+                step = diag
             else:
-                ng = gn + straight
+                step = straight
+            ng = gn + step
+            if weighted:
+                ng += step * (half_penalty[cell] + half_penalty[nb])
             nid = to * n + nb
             p = _slot(pos, g, nid, ng, size)
             if p < 0:
@@ -760,13 +765,16 @@ def search_zone(
     resolution: float = 1.0,
     *,
     approach: bool = True,
+    half_penalty: np.ndarray | None = None,
+    record: bool = True,
 ) -> SearchResult:
     """Run the inflation-zone kernel :func:`_zone_first` (see there for the phase rule).
 
     ``raw`` and ``zone`` are :func:`pad_blocked` arrays, ``clearance`` the padded flat
     clearance; ``start``/``goal`` are unpadded flat indices. ``goal < 0`` stops at the first
     free-phase cell: ``found`` then says whether ``start`` can leave its zone. Results use
-    unpadded indices; ``order`` may list a zone cell twice (escape and approach phase).
+    unpadded indices; ``order`` may list a zone cell twice (escape and approach phase) and is
+    empty with ``record=False``; ``half_penalty`` as in :func:`search_padded`.
     """
     width = cols + 2
     n = (rows + 2) * width
@@ -781,6 +789,7 @@ def search_zone(
         raw,
         zone,
         clearance,
+        _NO_FLOATS if half_penalty is None else half_penalty,
         width,
         s,
         t,
@@ -805,6 +814,7 @@ def search_zone(
         found=bool(found),
         cost=float(cost),
         path=path,
-        order=unpad(ws.ints[3, :n_exp])[0],
+        order=unpad(ws.ints[3, :n_exp])[0] if record else np.empty(0, dtype=np.int64),
         phases=phases,
+        n_expanded=int(n_exp),
     )

@@ -8,6 +8,12 @@ from ``global_planner`` and inflate by the robot's inscribed radius plus the obs
 map file: its obstacles are whole cells, which the inflation (between cell centres) undercuts by
 up to a cell diagonal, so the planner prefers one cell diagonal more (the margin the
 controllers' conservative cell clearance needs to accept the path).
+
+``global_planner.cost_weight > 0`` adds graded costmap costs (``neutral_cost``,
+``inflation_radius``, ``cost_scaling_factor``; see ``groundnav.planning.planners``): the
+costmap's inscribed radius is the planner's inflation radius, so under :class:`PreferClearance`
+the margin attempt moves the inscribed radius and the inflation radius out by the margin together.
+The factories' planners do not record the explored cells (nobody plots them during navigation).
 """
 
 from __future__ import annotations
@@ -89,11 +95,25 @@ class PreferClearance:
         [[1, 1], [2, 2], [3, 3]]
         """
         extra = self.margin + self.cell_diagonals * math.sqrt(2.0) * grid.resolution
-        wide = replace(self.planner, robot_radius=self.planner.robot_radius + extra)
+        wide = replace(self.planner, robot_radius=self.planner.robot_radius + extra,
+                       inflation_radius=self.planner.inflation_radius + extra)
         try:
             return wide.plan(grid, start, goal)
         except (NoPathFound, StartOccupied, GoalOccupied):
             return self.planner.plan(grid, start, goal)
+
+
+def _options(scenario: Scenario) -> dict[str, Any]:
+    """The grid-planner options ``global_planner`` sets besides the weight and the radius."""
+    gp = scenario.global_planner
+    return {
+        "connectivity": gp.connectivity,
+        "corner_cutting": gp.corner_cutting,
+        "cost_weight": gp.cost_weight,
+        "neutral_cost": gp.neutral_cost,
+        "inflation_radius": gp.inflation_radius,
+        "cost_scaling_factor": gp.cost_scaling_factor,
+    }
 
 
 def _wrap(planner: AStar | Dijkstra, scenario: Scenario) -> AStar | Dijkstra | PreferClearance:
@@ -122,8 +142,7 @@ def astar(scenario: Scenario) -> AStar | PreferClearance:
     AStar(connectivity=8, corner_cutting=False, robot_radius=0.5, weight=1.0)
     """
     gp = scenario.global_planner
-    base = AStar(weight=gp.weight, robot_radius=planning_radius(scenario),
-                 connectivity=gp.connectivity, corner_cutting=gp.corner_cutting)
+    base = AStar(weight=gp.weight, robot_radius=planning_radius(scenario), **_options(scenario))
     return _wrap(base, scenario)
 
 
@@ -140,7 +159,5 @@ def dijkstra(scenario: Scenario) -> Dijkstra | PreferClearance:
     Dijkstra or PreferClearance
         Wrapped when the scenario asks for an inflation margin or uses a map file.
     """
-    gp = scenario.global_planner
-    base = Dijkstra(robot_radius=planning_radius(scenario), connectivity=gp.connectivity,
-                    corner_cutting=gp.corner_cutting)
+    base = Dijkstra(robot_radius=planning_radius(scenario), **_options(scenario))
     return _wrap(base, scenario)

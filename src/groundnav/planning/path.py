@@ -14,11 +14,14 @@ class Path:
     ``points`` (N, 2) in metres from the start to the goal: the exact start, the centres of the
     intermediate cells, the exact goal. ``cells`` (N, 2) int (row, col) of each point's cell;
     consecutive cells are grid neighbours. ``cost`` is the grid path length in metres (straight
-    step = resolution, diagonal = resolution*sqrt(2)). ``expanded`` counts nodes taken off the
-    open list; ``explored`` (E, 2) lists their cells in expansion order, for plots (with a start
-    or goal inside the inflation zone the nodes are (cell, phase) pairs, so a zone cell may be
-    listed twice). ``notes`` says what the planner had to do beyond the plain search (e.g.
-    leaving an inflation zone).
+    step = resolution, diagonal = resolution*sqrt(2)); ``weighted_cost`` is what the planner
+    minimised (equal to ``cost`` unless it weighted the steps by a costmap, see
+    ``groundnav.planning.planners``; None means equal to ``cost``). ``expanded`` counts nodes
+    taken off the open list; ``explored`` (E, 2) lists their cells in expansion order, for plots,
+    when the planner was asked to record them (``record_explored=True``), else it is an empty
+    (0, 2) array (with a start or goal inside the inflation zone the nodes are (cell, phase)
+    pairs, so a zone cell may be listed twice). ``notes`` says what the planner had to do beyond
+    the plain search (e.g. leaving an inflation zone).
 
     Examples
     --------
@@ -39,6 +42,11 @@ class Path:
     planner: str = "astar"
     weight: float = 1.0
     notes: tuple[str, ...] = field(default_factory=tuple)
+    weighted_cost: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.weighted_cost is None:
+            object.__setattr__(self, "weighted_cost", self.cost)
 
     def __len__(self) -> int:
         return len(self.points)

@@ -5,16 +5,30 @@ also holds the shared query logic used by the ``plan`` / ``plan_cells`` facade: 
 start/goal checks on the raw grid, the search on the inflated grid (or, when the start or goal is
 inside the inflation zone, on the phase product graph of ``_search._zone_first``) and the
 conversion of the kernel output to a :class:`Path`.
+
+Graded costs (``cost_weight > 0``): the planners read a :class:`~groundnav.costmap.Costmap` of
+the raw grid with inscribed radius ``robot_radius`` and give every cell the traversal cost
+``neutral_cost + cost_weight * c`` (``c`` its costmap cost, 0..252, unknown-but-free cells
+252), the NavFn / ROS ``global_planner`` form (``neutral_cost`` 50, ``cost_factor`` 3 there).
+Dividing by ``neutral_cost`` keeps it in metres: a step of length L between cells u and v costs
+
+    L * (1 + cost_weight * (c_u + c_v) / (2 * neutral_cost))
+
+(the trapezoid rule along the step; ``neutral_cost = 252`` gives ``L (1 + cost_weight c/252)``).
+Every multiplier is at least 1, so the octile heuristic (times the resolution) stays admissible
+and consistent and A* stays optimal for this combined cost. ``Path.cost`` stays the geometric
+length; ``Path.weighted_cost`` is the minimised combined cost.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
 
+from groundnav.costmap import MAX_NON_LETHAL, Costmap
 from groundnav.errors import ConfigError, GoalOccupied, NoPathFound, OutOfBounds, StartOccupied
 from groundnav.geometry import require_positive
 from groundnav.grid import OccupancyGrid
@@ -22,6 +36,7 @@ from groundnav.planning._search import (
     APPROACH,
     ESCAPE,
     FREE,
+    half_penalties,
     pad_blocked,
     search_padded,
     search_zone,
@@ -62,6 +77,34 @@ def check_radius(robot_radius: Any) -> float:
     return require_positive("robot_radius", robot_radius, allow_zero=True)
 
 
+def check_flag(name: str, value: Any) -> bool:
+    """``value`` as a bool, or ConfigError unless it is True/False."""
+    if not isinstance(value, bool | np.bool_):
+        raise ConfigError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
+#: Largest accepted ``cost_weight`` (a multiplier of 1 + 1e6 already ignores length).
+MAX_COST_WEIGHT = 1e6
+
+
+def check_cost_model(cost_weight: Any, neutral_cost: Any, inflation_radius: Any,
+                     cost_scaling_factor: Any, robot_radius: float) -> tuple[float, ...]:
+    """The graded-cost options as floats, or ConfigError naming the first bad one."""
+    w = require_positive("cost_weight", cost_weight, allow_zero=True)
+    if w > MAX_COST_WEIGHT:
+        raise ConfigError(f"cost_weight must be at most {MAX_COST_WEIGHT:g}, got {w:g}")
+    neutral = require_positive("neutral_cost", neutral_cost)
+    infl = require_positive("inflation_radius", inflation_radius, allow_zero=True)
+    k = require_positive("cost_scaling_factor", cost_scaling_factor)
+    if w > 0 and infl < robot_radius:
+        raise ConfigError(
+            f"inflation_radius must be >= robot_radius ({robot_radius:g} m) when cost_weight > 0, "
+            f"got {infl:g}"
+        )
+    return w, neutral, infl, k
+
+
 def _world_point(name: str, point: Any) -> tuple[float, float]:
     try:
         x, y = (float(v) for v in point)
@@ -94,6 +137,32 @@ def _padded(grid: OccupancyGrid, robot_radius: float) -> np.ndarray:
 # ----------------------------------------------------------------- the query
 def _fmt(p: tuple[float, float]) -> str:
     return f"({p[0]:g}, {p[1]:g})"
+
+
+def cell_penalty(grid: OccupancyGrid, robot_radius: float, cost_weight: float,
+                 neutral_cost: float, inflation_radius: float,
+                 cost_scaling_factor: float) -> np.ndarray:
+    """Per-cell penalty ``cost_weight * min(c, 252) / neutral_cost`` (rows x cols) from the
+    costmap of ``grid`` (inscribed radius ``robot_radius``); see the module docstring."""
+    cm = Costmap(grid, robot_radius, inflation_radius, cost_scaling_factor)
+    c = np.minimum(cm.costs, MAX_NON_LETHAL).astype(np.float64)
+    return cost_weight * c / neutral_cost
+
+
+def _half_penalty(grid: OccupancyGrid, robot_radius: float, model: tuple[float, ...]) -> np.ndarray:
+    """Padded half penalties of :func:`cell_penalty`, kept with the grid."""
+    return grid.derived(
+        ("search.penalty", robot_radius, *model),
+        lambda: half_penalties(cell_penalty(grid, robot_radius, *model)),
+    )
+
+
+def path_length(cells: np.ndarray, resolution: float) -> float:
+    """Geometric length (m) of a cell path: resolution per straight step, sqrt(2) x per
+    diagonal."""
+    d = np.abs(np.diff(np.asarray(cells, dtype=np.int64), axis=0))
+    diagonal = int(np.count_nonzero((d[:, 0] > 0) & (d[:, 1] > 0)))
+    return resolution * ((len(d) - diagonal) + math.sqrt(2.0) * diagonal)
 
 
 def _zone_arrays(grid: OccupancyGrid, robot_radius: float) -> tuple[np.ndarray, ...]:
@@ -139,6 +208,11 @@ def run_query(
     connectivity: int,
     corner_cutting: bool,
     what: str = "point",
+    record_explored: bool = False,
+    cost_weight: float = 0.0,
+    neutral_cost: float = 50.0,
+    inflation_radius: float = 0.55,
+    cost_scaling_factor: float = 3.0,
 ) -> Path:
     """Shared implementation of ``plan`` and ``plan_cells`` (inputs already validated)."""
     rows, cols = grid.shape
@@ -170,11 +244,17 @@ def run_query(
     blocked = grid.inflated(robot_radius).occupied
     inside = {name: s != t and bool(blocked[labels[name][0]]) for name in labels}
     model = (connectivity, corner_cutting, grid.resolution)
+    hp = None
+    if cost_weight > 0:
+        costs = (cost_weight, neutral_cost, inflation_radius, cost_scaling_factor)
+        hp = _half_penalty(grid, robot_radius, costs)
+    opts = {"half_penalty": hp, "record": record_explored}
     zone = _zone_arrays(grid, robot_radius) if any(inside.values()) else None
     if zone is None:
-        res = search_padded(_padded(grid, robot_radius), rows, cols, s, t, weight, *model)
+        res = search_padded(_padded(grid, robot_radius), rows, cols, s, t, weight, *model, **opts)
     else:
-        res = search_zone(*zone, rows, cols, s, t, weight, *model, approach=inside["goal"])
+        res = search_zone(*zone, rows, cols, s, t, weight, *model, approach=inside["goal"],
+                          **opts)
 
     def in_zone(name: str) -> str:
         clearance = float(grid.distance_field()[labels[name][0]])
@@ -191,7 +271,7 @@ def run_query(
                 ("goal", t, "cannot be reached without moving sideways or away from obstacles"),
             ):
                 if inside[name] and not search_zone(
-                    *zone, rows, cols, cell, -1, 0.0, *model, approach=False
+                    *zone, rows, cols, cell, -1, 0.0, *model, approach=False, record=False
                 ).found:
                     raise NoPathFound(f"{in_zone(name)} and {why}")
         raise NoPathFound(
@@ -215,32 +295,64 @@ def run_query(
     np.divmod(res.order, cols, out=(explored[:, 0], explored[:, 1]))
     for a in (points, cells, explored):
         a.setflags(write=False)
+    length = res.cost if hp is None else path_length(cells, grid.resolution)
     return Path(
         points=points,
         cells=cells,
-        cost=res.cost,
+        cost=length,
         expanded=res.expanded,
         explored=explored,
         planner=planner,
         weight=float(weight),
         notes=tuple(notes),
+        weighted_cost=res.cost,
     )
 
 
 # ----------------------------------------------------------------- planner classes
-@dataclass(frozen=True, kw_only=True)
+#: Options whose defaults the planners' repr leaves out (they appear only when changed).
+_QUIET = {"record_explored": False, "cost_weight": 0.0, "neutral_cost": 50.0,
+          "inflation_radius": 0.55, "cost_scaling_factor": 3.0}
+
+
+@dataclass(frozen=True, kw_only=True, repr=False)
 class _GridPlanner:
-    """Options shared by the grid planners (keyword-only)."""
+    """Options shared by the grid planners (keyword-only).
+
+    ``record_explored`` keeps the expanded cells in ``Path.explored`` (for plots; 16 bytes per
+    expansion), else it is an empty (0, 2) array. ``cost_weight``, ``neutral_cost``,
+    ``inflation_radius`` (m, >= ``robot_radius`` when ``cost_weight > 0``; Nav2's 0.55) and
+    ``cost_scaling_factor`` (1/m; Nav2's 3.0) set the graded cost of the module docstring;
+    ``cost_weight = 0`` (the default) is plain shortest-path planning.
+    """
 
     connectivity: int = 8
     corner_cutting: bool = False
     robot_radius: float = 0.0
+    record_explored: bool = False
+    cost_weight: float = 0.0
+    neutral_cost: float = 50.0
+    inflation_radius: float = 0.55
+    cost_scaling_factor: float = 3.0
     name = "grid"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "connectivity", check_connectivity(self.connectivity))
         object.__setattr__(self, "corner_cutting", check_corner_cutting(self.corner_cutting))
         object.__setattr__(self, "robot_radius", check_radius(self.robot_radius))
+        object.__setattr__(self, "record_explored",
+                           check_flag("record_explored", self.record_explored))
+        names = ("cost_weight", "neutral_cost", "inflation_radius", "cost_scaling_factor")
+        values = check_cost_model(*(getattr(self, n) for n in names), self.robot_radius)
+        for n, v in zip(names, values, strict=True):
+            object.__setattr__(self, n, v)
+
+    def __repr__(self) -> str:
+        shown = [f.name for f in fields(self)
+                 if f.name not in _QUIET or getattr(self, f.name) != _QUIET[f.name]]
+        order = sorted(shown, key=lambda n: n in _QUIET)  # the usual options first
+        args = ", ".join(f"{n}={getattr(self, n)!r}" for n in order)
+        return f"{type(self).__name__}({args})"
 
     @property
     def heuristic_weight(self) -> float:
@@ -343,10 +455,15 @@ class _GridPlanner:
             "robot_radius": self.robot_radius,
             "connectivity": self.connectivity,
             "corner_cutting": self.corner_cutting,
+            "record_explored": self.record_explored,
+            "cost_weight": self.cost_weight,
+            "neutral_cost": self.neutral_cost,
+            "inflation_radius": self.inflation_radius,
+            "cost_scaling_factor": self.cost_scaling_factor,
         }
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class AStar(_GridPlanner):
     """A* with octile (8-connected) or Manhattan (4-connected) heuristic times ``weight``.
 
@@ -392,7 +509,7 @@ class AStar(_GridPlanner):
         return self.weight
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Dijkstra(_GridPlanner):
     """Dijkstra's algorithm: the same kernel with the heuristic off (weight 0).
 

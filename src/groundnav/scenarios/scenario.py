@@ -202,6 +202,15 @@ class GlobalPlannerSpec(BaseModel):
     are planned on the grid inflated by footprint + margin, falling back to the footprint alone
     when that leaves no path (a gap narrower than the margin is still usable). ``weight`` is at
     most 100, ``inflation_margin`` at most 100 m.
+
+    Graded costs (``groundnav.planning.planners``): with ``cost_weight > 0`` a step of length L
+    between cells u and v costs ``L (1 + cost_weight (c_u + c_v) / (2 neutral_cost))``, ``c``
+    the ROS inflation-layer cost (0..252) of a costmap of the known map with inscribed radius
+    = the planning radius, decaying with ``cost_scaling_factor`` (1/m) out to
+    ``inflation_radius`` (m, at least the planning radius: inscribed radius + obstacle radius).
+    ``cost_weight: 0`` (the default) plans shortest paths; the path's reported cost is its
+    length either way. Nav2 / ROS defaults: neutral cost 50, inflation radius 0.55 m, cost
+    scaling factor 3.0 (1/m).
     """
 
     model_config = _STRICT
@@ -211,6 +220,10 @@ class GlobalPlannerSpec(BaseModel):
     connectivity: Literal[4, 8] = 8
     corner_cutting: bool = False
     inflation_margin: float = Field(0.0, ge=0, le=MAX_SIZE, description="m, up to 100")
+    cost_weight: float = Field(0.0, ge=0, le=MAX_GAIN, description="0 .. 1e6")
+    neutral_cost: float = Field(50.0, gt=0, le=MAX_GAIN, description="> 0, up to 1e6")
+    inflation_radius: float = Field(0.55, ge=0, le=MAX_SIZE, description="m, up to 100")
+    cost_scaling_factor: float = Field(3.0, gt=0, le=MAX_GAIN, description="1/m, > 0, up to 1e6")
 
     @field_validator("weight")
     @classmethod
@@ -368,6 +381,18 @@ class Scenario(BaseModel):
     def _goal_not_start(self) -> Scenario:
         if math.hypot(self.goal[0] - self.start[0], self.goal[1] - self.start[1]) < 1e-9:
             raise ValueError(f"goal {list(self.goal)} equals the start; give a different goal")
+        return self
+
+    @model_validator(mode="after")
+    def _inflation_covers_robot(self) -> Scenario:
+        gp = self.global_planner
+        radius = self.robot.inscribed_radius + float(self.map.obstacle_radius)
+        if gp.cost_weight > 0 and gp.inflation_radius < radius:
+            raise ValueError(
+                f"global_planner.inflation_radius must be >= the planning radius {radius:g} m "
+                f"(robot inscribed radius + map.obstacle_radius) when cost_weight > 0, got "
+                f"{gp.inflation_radius:g}"
+            )
         return self
 
     # ------------------------------------------------------------------ helpers
