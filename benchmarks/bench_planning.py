@@ -23,18 +23,35 @@ Peers (imported lazily; a missing one is skipped with a message):
   256^2; graph build not included).
 
 Times are medians over ``--repeat`` queries; "expanded" is the number of nodes taken off the
-open list where the method reports it; "ratio" = method time / the matching groundnav row's
-time (pyastar2d and MCP: A* with corner cutting; csgraph: Dijkstra over all cells; networkx: A*),
-so ratio > 1 means groundnav is faster.
+open list where the method reports it; "ns/exp" is the groundnav row's time per expansion (the
+whole ``plan_cells`` call, validation and result included); "ratio" = method time / the matching
+groundnav row's time (pyastar2d and MCP: A* with corner cutting; csgraph: Dijkstra over all
+cells; networkx: A*), so ratio > 1 means groundnav is faster. A summary after each grid gives
+A* and Dijkstra in ns per expansion and pyastar2d's time over groundnav A*'s, with and without
+corner cutting. The groundnav queries do not record the explored cells (the library default);
+one row shows ``record_explored=True`` and one the graded costmap cost (``cost_weight=3``; the
+costmap is built once and kept with the grid, so the row times the search).
+
+Memory (``--memory``, skipped by ``--quick`` unless given): the peak resident memory one query
+adds (Linux ``VmHWM`` after resetting it through ``/proc/self/clear_refs``, minus the resident
+size before the query), each method in a fresh child process on the same random grid, with
+glibc's ``MALLOC_MMAP_THRESHOLD_`` fixed so that freed arrays go back to the system and
+cannot hide new ones. The grid (and pyastar2d's float32 weights) exist before the measurement;
+groundnav's padded copy and work buffers, pyastar2d's flattened copy and its own arrays are
+counted. Times are in this process, memory in children: the peaks do not disturb the timings.
 The numba first-call time (compile, or load from numba's on-disk cache) is reported separately.
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
+import importlib.util
 import math
+import os
 import statistics
+import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -130,8 +147,11 @@ def optional(name: str):
         return None
 
 
-def bench_case(name: str, occ: np.ndarray, start, goal, repeat: int, small: bool) -> list[tuple]:
-    """All methods on one grid; rows of (map, method, ms, expanded, cost, ratio)."""
+def bench_case(
+    name: str, occ: np.ndarray, start, goal, repeat: int, small: bool
+) -> tuple[list[tuple], dict[str, float]]:
+    """All methods on one grid: rows of (map, method, ms, expanded, ns/exp, cost, ratio) and
+    the summary (A* and Dijkstra ns per expansion, pyastar2d time / A* time)."""
     from groundnav.grid import OccupancyGrid
     from groundnav.planning import plan_cells
     from groundnav.planning._search import search_padded
@@ -143,16 +163,25 @@ def bench_case(name: str, occ: np.ndarray, start, goal, repeat: int, small: bool
 
     def add(method: str, ms: float, expanded, cost: float, base: float | None) -> None:
         ratio = f"{ms / base:.2f}" if base else "-"
-        rows_out.append((name, method, ms, expanded, cost, ratio))
+        per = f"{ms * 1e6 / expanded:.0f}" if isinstance(expanded, int) and expanded else "-"
+        rows_out.append((name, method, ms, expanded, per, cost, ratio))
 
     t_astar, p = median_ms(lambda: plan_cells(grid, start, goal), repeat)
     add("groundnav A*", t_astar, p.expanded, p.cost, None)
+    t_rec, prec = median_ms(lambda: plan_cells(grid, start, goal, record_explored=True), repeat)
+    add("groundnav A* record_explored", t_rec, prec.expanded, prec.cost, None)
     t_astar_cc, pcc = median_ms(lambda: plan_cells(grid, start, goal, corner_cutting=True), repeat)
     add("groundnav A* (corner cutting)", t_astar_cc, pcc.expanded, pcc.cost, None)
     t_w, pw = median_ms(lambda: plan_cells(grid, start, goal, weight=1.5), repeat)
     add("groundnav A* w=1.5", t_w, pw.expanded, pw.cost, None)
+    t_cw, pcw = median_ms(
+        lambda: plan_cells(grid, start, goal, cost_weight=3.0, inflation_radius=3.0), repeat
+    )
+    add("groundnav A* cost_weight=3 (length shown)", t_cw, pcw.expanded, pcw.cost, None)
     t_dij, pd = median_ms(lambda: plan_cells(grid, start, goal, planner="dijkstra"), repeat)
     add("groundnav Dijkstra (to goal)", t_dij, pd.expanded, pd.cost, None)
+    summary = {"A* ns/exp": t_astar * 1e6 / p.expanded,
+               "Dijkstra ns/exp": t_dij * 1e6 / pd.expanded}
     padded = _padded(grid, 0.0)
     s_flat = start[0] * cols + start[1]
 
@@ -177,6 +206,8 @@ def bench_case(name: str, occ: np.ndarray, start, goal, repeat: int, small: bool
         add(
             "pyastar2d (unit-cost diagonals, cuts corners)", t, "-", octile_length(path), t_astar_cc
         )
+        summary["pyastar2d / A* (cc)"] = t / t_astar_cc
+        summary["pyastar2d / A*"] = t / t_astar
 
     if optional("scipy.sparse.csgraph") is not None:
         from scipy.sparse.csgraph import dijkstra
@@ -224,7 +255,75 @@ def bench_case(name: str, occ: np.ndarray, start, goal, repeat: int, small: bool
         )
         cells = np.column_stack(np.divmod(np.asarray(npath), cols))
         add("networkx astar_path", t, "-", octile_length(cells), t_astar)
-    return rows_out
+    return rows_out, summary
+
+
+MEMORY_METHODS = ("groundnav A*", "groundnav A* record_explored", "groundnav Dijkstra",
+                  "pyastar2d")
+
+
+def _status_bytes(key: str) -> int:
+    with open("/proc/self/status", encoding="ascii") as f:
+        for line in f:
+            if line.startswith(key):
+                return int(line.split()[1]) * 1024
+    raise RuntimeError(f"{key} not in /proc/self/status")
+
+
+def memory_child(n: int, method: str, seed: int) -> int:
+    """Peak resident bytes one ``method`` query adds on the random ``n``^2 grid (this process)."""
+    from groundnav.grid import OccupancyGrid
+    from groundnav.planning import plan_cells
+
+    occ, s, g = random_grid(n, seed)
+    plan_cells(OccupancyGrid(np.zeros((4, 4), bool)), (0, 0), (3, 3))  # load the kernel
+    if method == "pyastar2d":
+        import pyastar2d
+
+        weights = np.where(occ, np.inf, 1.0).astype(np.float32)
+        pyastar2d.astar_path(np.ones((4, 4), np.float32), (0, 0), (3, 3), allow_diagonal=True)
+
+        def query() -> None:
+            pyastar2d.astar_path(weights, s, g, allow_diagonal=True)
+    else:
+        grid = OccupancyGrid(occ)
+        opts = {"planner": "dijkstra" if "Dijkstra" in method else "astar",
+                "record_explored": "record" in method}
+
+        def query() -> None:
+            plan_cells(grid, s, g, **opts)
+    del occ
+    gc.collect()
+    with open("/proc/self/clear_refs", "w", encoding="ascii") as f:
+        f.write("5")  # reset the peak resident size to the current one
+    base = _status_bytes("VmRSS:")
+    query()
+    return _status_bytes("VmHWM:") - base
+
+
+def memory_table(sizes: tuple[int, ...], seed: int) -> None:
+    """Peak memory per method and size, each in a fresh child process (see the module doc)."""
+    if importlib.util.find_spec("pyastar2d") is None or not os.path.exists("/proc/self/clear_refs"):
+        print("skipping memory: needs pyastar2d and Linux /proc/self/clear_refs", file=sys.stderr)
+        return
+    env = dict(os.environ, MALLOC_MMAP_THRESHOLD_="131072")
+    env["PYTHONPATH"] = os.pathsep.join(
+        [str(REPO / "src"), *filter(None, [os.environ.get("PYTHONPATH")])]
+    )
+    print("\n| grid | method | peak MiB | bytes/cell | / pyastar2d |")
+    print("| --- | --- | ---: | ---: | ---: |")
+    for n in sizes:
+        peaks = {}
+        for method in MEMORY_METHODS:
+            out = subprocess.run(
+                [sys.executable, __file__, "--memory-child", str(n), method, "--seed", str(seed)],
+                env=env, capture_output=True, text=True, check=True,
+            )
+            peaks[method] = int(out.stdout.split()[-1])
+        for method, b in peaks.items():
+            ratio = b / peaks["pyastar2d"]
+            print(f"| random20 {n}^2 | {method} | {b / 2**20:.1f} | {b / n / n:.2f} | "
+                  f"{ratio:.2f} |", flush=True)
 
 
 def first_call_ms() -> float:
@@ -243,7 +342,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=None, help="timed queries per method")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA, help="shared data folder")
+    ap.add_argument("--memory", action=argparse.BooleanOptionalAction, default=None,
+                    help="measure peak memory in child processes (default: on unless --quick)")
+    ap.add_argument("--memory-child", nargs=2, metavar=("N", "METHOD"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.memory_child:
+        print(memory_child(int(args.memory_child[0]), args.memory_child[1], args.seed))
+        return 0
+    print(f"load average (1, 5, 15 min): {' '.join(f'{v:.2f}' for v in os.getloadavg())}, "
+          f"{os.cpu_count()} CPUs")
     sizes = (64, 256) if args.quick else (256, 1024, 2048)
     repeat = args.repeat or (3 if args.quick else 7)
 
@@ -264,12 +371,22 @@ def main(argv: list[str] | None = None) -> int:
         if case is not None:
             cases.append((rel.split("/")[-1].removesuffix(".map"), *case, False))
 
-    print("| map | method | median ms | expanded | cost | ratio |")
-    print("| --- | --- | ---: | ---: | ---: | ---: |")
+    print("| map | method | median ms | expanded | ns/exp | cost | ratio |")
+    print("| --- | --- | ---: | ---: | ---: | ---: | ---: |")
+    summaries = []
     for name, occ, s, g, small in cases:
-        for row in bench_case(name, occ, s, g, repeat, small):
-            m, meth, ms, exp, cost, ratio = row
-            print(f"| {m} | {meth} | {ms:.2f} | {exp} | {cost:.3f} | {ratio} |", flush=True)
+        rows, summary = bench_case(name, occ, s, g, repeat, small)
+        summaries.append((name, summary))
+        for m, meth, ms, exp, per, cost, ratio in rows:
+            print(f"| {m} | {meth} | {ms:.2f} | {exp} | {per} | {cost:.3f} | {ratio} |",
+                  flush=True)
+    print()
+    for name, summary in summaries:
+        print(f"{name}: " + ", ".join(f"{k} {v:.2f}" if "/" in k else f"{k} {v:.0f}"
+                                      for k, v in summary.items()))
+    if args.memory or (args.memory is None and not args.quick):
+        memory_table((256, 1024) if args.quick else (1024, 2048, 4096), args.seed)
+    print(f"load average at the end: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     return 0
 
 

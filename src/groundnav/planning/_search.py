@@ -2,24 +2,34 @@
 
 ``_best_first`` searches the inflated grid; ``_zone_first`` (used only when the start or goal is
 inside the inflation zone) searches the product graph of cells and escape / free / approach phases
-with the same cost model, heuristic, heap and tie-break. The kernels work on flat indices of a
-row-major grid padded with a one-cell blocked border (no bounds checks), with an indexed 4-ary
-heap (decrease-key) keyed by a single float, on preallocated arrays, so a query allocates nothing
-per node. Work buffers live in a per-thread :class:`Workspace` and are reused between queries of
-the same grid size; the kernels reset only the cells they touched, so a short query on a big grid
-costs O(expanded), not O(cells). The two kernels share the heap, heuristic and tie-break through
-``inline="always"`` helpers (numba inlines them into each kernel's IR, so there is no call per
-node; benchmarks/bench_planning.py measured the main kernel no slower than its former
-hand-inlined copy). The pop stays ``size -= 1`` plus :func:`_sift_down` in each kernel: a helper
-that returned the new size measured 25-40 % slower.
+with the same cost model, heuristic, heap and tie-break. Both work on flat indices of a row-major
+grid padded with a one-cell blocked border (no bounds checks), with an indexed 4-ary heap
+(decrease-key) keyed by a single float, on preallocated arrays, so a query allocates nothing per
+node. Work buffers live in per-thread workspaces reused between queries of the same grid size;
+the kernels reset only the cells they touched, so a short query on a big grid costs
+O(expanded), not O(cells). The heap, heuristic and tie-break are ``inline="always"`` helpers
+(numba inlines them into each kernel's IR, so there is no call per node). The pop stays
+``size -= 1`` plus a sift-down in each kernel: a helper that returned the new size measured
+25-40 % slower.
+
+``_best_first`` is the lean one (benchmarks/bench_planning.py, ns per expansion and peak memory
+against pyastar2d): g is kept in the heap entries (a closed cell is never reopened, so only open
+cells need it), the parent is the one-byte move that reached a cell, the neighbour offsets and
+step lengths are precomputed, the node's row comes from a float multiply instead of an integer
+division, and only the position array is written up front, so a query maps about 5 bytes per
+reached cell besides the grid (the other buffers are paged in only where written). The
+expansion order is always kept (it restores the touched cells) but converted for a result only
+when asked (``record``).
 
 Cost model (see DESIGN.md "Grid search"): straight step = resolution, diagonal step =
 resolution*sqrt(2); without corner cutting a diagonal step needs both orthogonal side cells free
-(the MovingAI rule, Sturtevant 2012). The heuristic is octile distance (8-connected) or Manhattan
-distance (4-connected) times the resolution, admissible and consistent for that model;
-``weight=0`` turns it off (exactly Dijkstra). Equal f is broken towards larger g (see _TIE).
-Compiled with numba ``@njit(cache=True)`` (numba.readthedocs.io, "Compiling Python code with
-@jit": ``cache=True`` writes the compiled function to a file cache).
+(the MovingAI rule, Sturtevant 2012). An optional per-cell ``half_penalty`` h >= 0 makes a step
+of length L from u to v cost ``L * (1 + h[u] + h[v])`` (graded costmap costs, planners.py); every
+step then costs at least its length. The heuristic is octile distance (8-connected) or Manhattan
+distance (4-connected) times the resolution, admissible and consistent for that model, with or
+without penalties; ``weight=0`` turns it off (exactly Dijkstra). Equal f is broken towards larger
+g (see _TIE). Compiled with numba ``@njit(cache=True)`` (numba.readthedocs.io, "Compiling Python
+code with @jit": ``cache=True`` writes the compiled function to a file cache).
 """
 
 from __future__ import annotations
