@@ -195,3 +195,21 @@ def test_scenario_cost_settings_reach_the_planner() -> None:
                            "global_planner.inflation_radius": 0.4})
     with pytest.raises(ConfigError, match=r"neutral_cost"):
         sc.with_overrides({"global_planner.neutral_cost": -1.0})
+
+
+def test_plan_problem_of_a_scenario_keeps_its_cost_settings() -> None:
+    from groundnav.experiments.planning import compare_planners, scenario_problem
+
+    sc = get_scenario("subgoal-12x12")
+    graded = sc.with_overrides({"global_planner.cost_weight": 5.0,
+                                "global_planner.inflation_radius": 2.0})
+    plain_problem, graded_problem = scenario_problem(sc), scenario_problem(graded)
+    assert plain_problem.options == {}
+    assert graded_problem.options["cost_weight"] == 5.0
+    plain = compare_planners(plain_problem, [("astar", 1.0)]).paths[0]
+    cost = compare_planners(graded_problem, [("astar", 1.0)]).paths[0]
+    assert plain.weighted_cost == plain.cost
+    assert cost.weighted_cost > cost.cost >= plain.cost
+    assert cost.explored.shape == (0, 2)
+    recorded = compare_planners(graded_problem, [("astar", 1.0)], record_explored=True).paths[0]
+    assert len(recorded.explored) == recorded.expanded == cost.expanded

@@ -241,9 +241,11 @@ def _print_plan(result: PlanResult, as_json: bool, print_path: bool) -> None:
         for x, y in path.points:
             typer.echo(f"{x:.6g} {y:.6g}")
     else:
+        graded = (f", weighted cost {path.weighted_cost:.4f} (what the costmap-weighted search "
+                  "minimised)" if path.weighted_cost != path.cost else "")
         typer.echo(
             f"{path.planner} (weight {path.weight:g}): cost {path.cost:.4f} m (grid, between "
-            f"cell centres), length {length:.4f} m (the points), "
+            f"cell centres){graded}, length {length:.4f} m (the points), "
             f"{path.expanded} cells expanded, {len(path.points)} points, "
             f"{result.times_ms[0]:.2f} ms"
         )

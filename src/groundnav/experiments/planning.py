@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from groundnav.grid import OccupancyGrid
@@ -27,8 +27,8 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class PlanProblem:
-    """What to plan: the grid (not yet inflated), start and goal (m), the inflation radius (m)
-    and the planner and heuristic weight its source names."""
+    """What to plan: the grid (not yet inflated), start and goal (m), the inflation radius (m),
+    the planner and heuristic weight its source names and its further planner options."""
 
     grid: OccupancyGrid
     start: tuple[float, float]
@@ -36,6 +36,8 @@ class PlanProblem:
     robot_radius: float
     planner: str = "astar"
     weight: float = 1.0
+    #: Further grid-planner options (the graded-cost settings of a scenario that uses them).
+    options: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass
@@ -69,7 +71,8 @@ class PlanResult:
 
 def scenario_problem(scenario: Scenario) -> PlanProblem:
     """The global planning problem of a scenario: its known map, start and goal, the robot's
-    inscribed radius plus the obstacle radius, and its global planner (A* when it has none).
+    inscribed radius plus the obstacle radius, its global planner (A* when it has none) and its
+    graded-cost settings when ``global_planner.cost_weight > 0``.
 
     The weight is the scenario's ``global_planner.weight`` as written (callers choosing Dijkstra
     use 0)."""
@@ -79,8 +82,12 @@ def scenario_problem(scenario: Scenario) -> PlanProblem:
     radius = scenario.robot.inscribed_radius + scenario.map.obstacle_radius
     gp = scenario.global_planner
     planner = gp.type if gp.type != "none" else "astar"
+    options = {}
+    if gp.cost_weight > 0:
+        names = ("cost_weight", "neutral_cost", "inflation_radius", "cost_scaling_factor")
+        options = {n: float(getattr(gp, n)) for n in names}
     return PlanProblem(grid, tuple(scenario.start[:2]), tuple(scenario.goal), radius, planner,
-                       gp.weight)
+                       gp.weight, options)
 
 
 def polyline_length(path: Path) -> float:
@@ -128,16 +135,17 @@ def compare_planners(
     problem.grid.distance_field()
     inflated = problem.grid.inflated(problem.robot_radius)
     # A start-to-start query builds what the grid keeps for the search (the padded blocked
-    # array) and returns at once; it raises what the real queries would raise.
+    # array, the costmap penalties) and returns at once; it raises what the real queries would.
     plan(problem.grid, problem.start, problem.start, robot_radius=problem.robot_radius,
-         connectivity=connectivity, corner_cutting=corner_cutting)
+         connectivity=connectivity, corner_cutting=corner_cutting, **problem.options)
     prep_ms = (time.perf_counter() - t0) * 1e3
     paths, labels, times = [], [], []
     for planner, weight in specs:
         t0 = time.perf_counter()
         path = plan(problem.grid, problem.start, problem.goal, planner=planner, weight=weight,
                     robot_radius=problem.robot_radius, connectivity=connectivity,
-                    corner_cutting=corner_cutting, record_explored=record_explored)
+                    corner_cutting=corner_cutting, record_explored=record_explored,
+                    **problem.options)
         times.append((time.perf_counter() - t0) * 1e3)
         paths.append(path)
         labels.append(label(planner, weight))

@@ -549,7 +549,11 @@ _local = threading.local()
 
 
 _KEEP = 2
-_NO_FLOATS = np.empty(0, dtype=np.float64)
+# Empty stand-ins for the optional arrays, typed like the real ones (read-only penalties,
+# writable g output), so that numba compiles one specialisation of each kernel, not two.
+_NO_PENALTY = np.empty(0, dtype=np.float64)
+_NO_PENALTY.setflags(write=False)
+_NO_G = np.empty(0, dtype=np.float64)
 
 
 def _cached(name: str, n: int, make):
@@ -663,8 +667,8 @@ def search_padded(
     if goal >= 0:
         r, c = divmod(int(goal), cols)
         t = (r + 1) * width + c + 1
-    gout = np.empty(ws.n, dtype=np.float64) if full else _NO_FLOATS
-    hp = _NO_FLOATS if half_penalty is None else half_penalty
+    gout = np.empty(ws.n, dtype=np.float64) if full else _NO_G
+    hp = _NO_PENALTY if half_penalty is None else half_penalty
     found, cost, n_exp, size = _best_first(
         padded,
         hp,
@@ -799,7 +803,7 @@ def search_zone(
         raw,
         zone,
         clearance,
-        _NO_FLOATS if half_penalty is None else half_penalty,
+        _NO_PENALTY if half_penalty is None else half_penalty,
         width,
         s,
         t,
