@@ -213,3 +213,18 @@ def test_plan_problem_of_a_scenario_keeps_its_cost_settings() -> None:
     assert cost.explored.shape == (0, 2)
     recorded = compare_planners(graded_problem, [("astar", 1.0)], record_explored=True).paths[0]
     assert len(recorded.explored) == recorded.expanded == cost.expanded
+
+
+def test_prefer_clearance_moves_the_costmap_out_with_the_margin() -> None:
+    from groundnav.navigation.build import known_map
+
+    sc = get_scenario("subgoal-12x12").with_overrides({
+        "global_planner.cost_weight": 2.0, "global_planner.inflation_radius": 1.0,
+        "global_planner.inflation_margin": 0.3})
+    planner = make_planner("astar", sc)
+    grid, _, _ = known_map(sc)
+    path = planner.plan(grid, sc.start[:2], sc.goal)
+    wide = AStar(robot_radius=0.8, cost_weight=2.0, inflation_radius=1.3).plan(
+        grid, sc.start[:2], sc.goal)
+    assert path.weighted_cost == pytest.approx(wide.weighted_cost)
+    np.testing.assert_array_equal(path.cells, wide.cells)

@@ -480,6 +480,11 @@ class AStar(_GridPlanner):
         Allow diagonal steps past an occupied orthogonal neighbour (keyword-only).
     robot_radius : float
         Inflation radius in m, >= 0 (keyword-only).
+    record_explored : bool
+        Keep the expanded cells in ``Path.explored`` (keyword-only; default off).
+    cost_weight, neutral_cost, inflation_radius, cost_scaling_factor : float
+        Graded costmap costs, see the module docstring (keyword-only; ``cost_weight=0``, the
+        default, is plain shortest-path planning).
 
     Raises
     ------
@@ -521,6 +526,8 @@ class Dijkstra(_GridPlanner):
         Allow diagonal steps past an occupied orthogonal neighbour (keyword-only).
     robot_radius : float
         Inflation radius in m, >= 0 (keyword-only).
+    record_explored, cost_weight, neutral_cost, inflation_radius, cost_scaling_factor
+        As for :class:`AStar` (keyword-only).
 
     Raises
     ------
