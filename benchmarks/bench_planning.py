@@ -28,9 +28,11 @@ whole ``plan_cells`` call, validation and result included); "ratio" = method tim
 groundnav row's time (pyastar2d and MCP: A* with corner cutting; csgraph: Dijkstra over all
 cells; networkx: A*), so ratio > 1 means groundnav is faster. A summary after each grid gives
 A* and Dijkstra in ns per expansion and pyastar2d's time over groundnav A*'s, with and without
-corner cutting. The groundnav queries do not record the explored cells (the library default);
-one row shows ``record_explored=True`` and one the graded costmap cost (``cost_weight=3``; the
-costmap is built once and kept with the grid, so the row times the search).
+corner cutting, from the fastest of ``2 * repeat`` rounds that call the four in turn (so that
+a change of load on a shared machine hits them alike). The groundnav queries do not record
+the explored cells (the library default); one row shows ``record_explored=True`` and one the
+graded costmap cost (``cost_weight=3``; the costmap is built once and kept with the grid, so
+the row times the search).
 
 Memory (``--memory``, skipped by ``--quick`` unless given): the peak resident memory one query
 adds (Linux ``VmHWM`` after resetting it through ``/proc/self/clear_refs``, minus the resident
@@ -112,6 +114,21 @@ def median_ms(fn: Callable[[], object], repeat: int) -> tuple[float, object]:
     return statistics.median(times), out
 
 
+def interleaved_ms(fns: dict[str, Callable[[], object]], repeat: int) -> dict[str, float]:
+    """Shortest wall time (ms) of each function over ``repeat`` rounds that call every function
+    once in turn (after one warm-up round), so a change of machine load hits all alike; the
+    minimum, as Python's ``timeit`` advises, because other processes only ever add time."""
+    for fn in fns.values():
+        fn()
+    times: dict[str, list[float]] = {k: [] for k in fns}
+    for _ in range(repeat):
+        for k, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            times[k].append((time.perf_counter() - t0) * 1e3)
+    return {k: min(v) for k, v in times.items()}
+
+
 def csgraph_graph(occ: np.ndarray):
     """CSR graph of the default model: 8-connected, diagonal sqrt(2), no corner cutting."""
     from scipy.sparse import csr_matrix
@@ -180,8 +197,11 @@ def bench_case(
     add("groundnav A* cost_weight=3 (length shown)", t_cw, pcw.expanded, pcw.cost, None)
     t_dij, pd = median_ms(lambda: plan_cells(grid, start, goal, planner="dijkstra"), repeat)
     add("groundnav Dijkstra (to goal)", t_dij, pd.expanded, pd.cost, None)
-    summary = {"A* ns/exp": t_astar * 1e6 / p.expanded,
-               "Dijkstra ns/exp": t_dij * 1e6 / pd.expanded}
+    head = {
+        "A*": lambda: plan_cells(grid, start, goal),
+        "A* (cc)": lambda: plan_cells(grid, start, goal, corner_cutting=True),
+        "Dijkstra": lambda: plan_cells(grid, start, goal, planner="dijkstra"),
+    }
     padded = _padded(grid, 0.0)
     s_flat = start[0] * cols + start[1]
 
@@ -206,8 +226,13 @@ def bench_case(
         add(
             "pyastar2d (unit-cost diagonals, cuts corners)", t, "-", octile_length(path), t_astar_cc
         )
-        summary["pyastar2d / A* (cc)"] = t / t_astar_cc
-        summary["pyastar2d / A*"] = t / t_astar
+        head["pyastar2d"] = lambda: pyastar2d.astar_path(weights, start, goal, allow_diagonal=True)
+    med = interleaved_ms(head, 2 * repeat)
+    summary = {"A* ns/exp": med["A*"] * 1e6 / p.expanded,
+               "Dijkstra ns/exp": med["Dijkstra"] * 1e6 / pd.expanded}
+    if "pyastar2d" in med:
+        summary["pyastar2d / A* (cc)"] = med["pyastar2d"] / med["A* (cc)"]
+        summary["pyastar2d / A*"] = med["pyastar2d"] / med["A*"]
 
     if optional("scipy.sparse.csgraph") is not None:
         from scipy.sparse.csgraph import dijkstra
