@@ -8,8 +8,10 @@ conversion of the kernel output to a :class:`Path`.
 
 Graded costs (``cost_weight > 0``): the planners read a :class:`~groundnav.costmap.Costmap` of
 the raw grid with inscribed radius ``robot_radius`` and give every cell the traversal cost
-``neutral_cost + cost_weight * c`` (``c`` its costmap cost, 0..252, unknown-but-free cells
-252), the NavFn / ROS ``global_planner`` form (``neutral_cost`` 50, ``cost_factor`` 3 there).
+``neutral_cost + cost_weight * c`` (``c`` its costmap cost, 0..252; 252 for unknown cells the
+grid marks free, as a map loaded with ``unknown_free`` does, and for the inflation-zone cells a
+start or goal inside that zone crosses), the NavFn / ROS ``global_planner`` form
+(``neutral_cost`` 50, ``cost_factor`` 3 there).
 Dividing by ``neutral_cost`` keeps it in metres: a step of length L between cells u and v costs
 
     L * (1 + cost_weight * (c_u + c_v) / (2 * neutral_cost))
@@ -17,7 +19,8 @@ Dividing by ``neutral_cost`` keeps it in metres: a step of length L between cell
 (the trapezoid rule along the step; ``neutral_cost = 252`` gives ``L (1 + cost_weight c/252)``).
 Every multiplier is at least 1, so the octile heuristic (times the resolution) stays admissible
 and consistent and A* stays optimal for this combined cost. ``Path.cost`` stays the geometric
-length; ``Path.weighted_cost`` is the minimised combined cost.
+length; ``Path.weighted_cost`` is the minimised combined cost. The padded penalty array (8 bytes
+per cell) is kept with the grid (``OccupancyGrid.derived``), so repeated queries reuse it.
 """
 
 from __future__ import annotations
