@@ -74,7 +74,7 @@ def test_jps_matches_csgraph_and_astar_on_larger_grids(corner_cutting, density) 
 def test_jps_expands_only_jump_points_on_an_open_grid() -> None:
     # no obstacles: the start's diagonal jump finds the goal's row or column at once
     grid = OccupancyGrid(np.zeros((30, 40), dtype=bool))
-    path = JPS().plan_cells(grid, (2, 3), (20, 35))
+    path = JPS(record_explored=True).plan_cells(grid, (2, 3), (20, 35))
     assert path.cost == pytest.approx(18 * SQRT2 + 14)
     assert path.expanded == 3  # start, the turning cell, goal
     assert [tuple(c) for c in path.explored] == [(2, 3), (20, 21), (20, 35)]

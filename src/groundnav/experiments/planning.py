@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from groundnav.grid import OccupancyGrid
@@ -27,8 +27,8 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class PlanProblem:
-    """What to plan: the grid (not yet inflated), start and goal (m), the inflation radius (m)
-    and the planner and heuristic weight its source names."""
+    """What to plan: the grid (not yet inflated), start and goal (m), the inflation radius (m),
+    the planner and heuristic weight its source names and its further planner options."""
 
     grid: OccupancyGrid
     start: tuple[float, float]
@@ -36,6 +36,8 @@ class PlanProblem:
     robot_radius: float
     planner: str = "astar"
     weight: float = 1.0
+    #: Further grid-planner options (the graded-cost settings of a scenario that uses them).
+    options: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass
@@ -69,7 +71,8 @@ class PlanResult:
 
 def scenario_problem(scenario: Scenario) -> PlanProblem:
     """The global planning problem of a scenario: its known map, start and goal, the robot's
-    inscribed radius plus the obstacle radius, and its global planner (A* when it has none).
+    inscribed radius plus the obstacle radius, its global planner (A* when it has none) and its
+    graded-cost settings when ``global_planner.cost_weight > 0``.
 
     The weight is the scenario's ``global_planner.weight`` as written (callers choosing Dijkstra
     use 0)."""
@@ -79,8 +82,12 @@ def scenario_problem(scenario: Scenario) -> PlanProblem:
     radius = scenario.robot.inscribed_radius + scenario.map.obstacle_radius
     gp = scenario.global_planner
     planner = gp.type if gp.type != "none" else "astar"
+    options = {}
+    if gp.cost_weight > 0:
+        names = ("cost_weight", "neutral_cost", "inflation_radius", "cost_scaling_factor")
+        options = {n: float(getattr(gp, n)) for n in names}
     return PlanProblem(grid, tuple(scenario.start[:2]), tuple(scenario.goal), radius, planner,
-                       gp.weight)
+                       gp.weight, options)
 
 
 def polyline_length(path: Path) -> float:
@@ -119,27 +126,30 @@ def compare_planners(
     specs: Sequence[tuple[str, float]],
     connectivity: int = 8,
     corner_cutting: bool = False,
+    record_explored: bool = False,
 ) -> PlanResult:
     """Run every (planner, weight) spec on ``problem``, timing each query (ms) after building
-    the shared distance field and inflated grid once (``PlanResult.prep_ms``)."""
+    the shared distance field and inflated grid once (``PlanResult.prep_ms``);
+    ``record_explored`` keeps each path's explored cells (for plots and animations)."""
     warm_up()
     t0 = time.perf_counter()
     problem.grid.distance_field()
     inflated = problem.grid.inflated(problem.robot_radius)
     # A start-to-start query builds what the grid keeps for the search (the padded blocked
-    # array of each kind of planner) and returns at once; it raises what the real queries would
-    # raise.
+    # array of each kind of planner, the costmap penalties) and returns at once; it raises what
+    # the real queries would raise.
     for name in sorted({planner for planner, _ in specs} | {"astar"}):
         plan(problem.grid, problem.start, problem.start, planner=name,
              robot_radius=problem.robot_radius, connectivity=connectivity,
-             corner_cutting=corner_cutting)
+             corner_cutting=corner_cutting, **problem.options)
     prep_ms = (time.perf_counter() - t0) * 1e3
     paths, labels, times = [], [], []
     for planner, weight in specs:
         t0 = time.perf_counter()
         path = plan(problem.grid, problem.start, problem.goal, planner=planner, weight=weight,
                     robot_radius=problem.robot_radius, connectivity=connectivity,
-                    corner_cutting=corner_cutting)
+                    corner_cutting=corner_cutting, record_explored=record_explored,
+                    **problem.options)
         times.append((time.perf_counter() - t0) * 1e3)
         paths.append(path)
         labels.append(label(planner, weight))

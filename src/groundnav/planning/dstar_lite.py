@@ -20,6 +20,7 @@ between queries (a robot sensing obstacles on its way); use A* for one-off queri
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -237,7 +238,7 @@ class DStarLite:
                     explored=explored, planner=NAME, weight=1.0)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class DStarLitePlanner(_GridPlanner):
     """D* Lite as a one-shot global planner: ``plan(grid, start, goal) -> Path``.
 
@@ -257,6 +258,7 @@ class DStarLitePlanner(_GridPlanner):
     """
 
     name = NAME
+    uniform_costs_only = True
 
     @property
     def heuristic_weight(self) -> float:
@@ -288,7 +290,7 @@ class DStarLitePlanner(_GridPlanner):
         search = DStarLite(inflated, g, connectivity=self.connectivity,
                            corner_cutting=self.corner_cutting, goal_xy=gxy)
         try:
-            return search.plan(s, start_xy=sxy)
+            path = search.plan(s, start_xy=sxy)
         except NoPathFound:
             def where(name: str, cell: tuple[int, int], xy: tuple[float, float]) -> str:
                 return f"cell {cell}" if what == "cell" else f"({xy[0]:g}, {xy[1]:g}) (cell {cell})"
@@ -300,4 +302,7 @@ class DStarLitePlanner(_GridPlanner):
                 f"({search.expanded} cells explored)")
             exc.expanded = search.expanded
             raise exc from None
+        if not self.record_explored:  # as the other grid planners: only when asked
+            path = dataclasses.replace(path, explored=np.zeros((0, 2), dtype=np.int64))
+        return path
 

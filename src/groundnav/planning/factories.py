@@ -8,6 +8,12 @@ from ``global_planner`` and inflate by the robot's inscribed radius plus the obs
 map file: its obstacles are whole cells, which the inflation (between cell centres) undercuts by
 up to a cell diagonal, so the planner prefers one cell diagonal more (the margin the
 controllers' conservative cell clearance needs to accept the path).
+
+``global_planner.cost_weight > 0`` adds graded costmap costs (``neutral_cost``,
+``inflation_radius``, ``cost_scaling_factor``; see ``groundnav.planning.planners``): the
+costmap's inscribed radius is the planner's inflation radius, so under :class:`PreferClearance`
+the margin attempt moves the inscribed radius and the inflation radius out by the margin together.
+The factories' planners do not record the explored cells (nobody plots them during navigation).
 """
 
 from __future__ import annotations
@@ -95,7 +101,10 @@ class PreferClearance:
     def plan_counted(self, grid: OccupancyGrid, start: Any, goal: Any) -> tuple[Path, int]:
         """:meth:`plan` and the nodes a failed margin search expanded first (0 if none); a
         NoPathFound raised carries both searches' nodes in ``expanded``."""
-        wide = replace(self.planner, robot_radius=self.radii(grid.resolution)[0])
+        wide_r = self.radii(grid.resolution)[0]
+        extra = wide_r - self.planner.robot_radius
+        wide = replace(self.planner, robot_radius=wide_r,
+                       inflation_radius=self.planner.inflation_radius + extra)
         try:
             return wide.plan(grid, start, goal), 0
         except (NoPathFound, StartOccupied, GoalOccupied) as exc:
@@ -110,6 +119,19 @@ class PreferClearance:
         """(preferred, fallback) inflation radii in m on a grid of ``resolution`` m."""
         extra = self.margin + self.cell_diagonals * math.sqrt(2.0) * resolution
         return self.planner.robot_radius + extra, self.planner.robot_radius
+
+
+def _options(scenario: Scenario) -> dict[str, Any]:
+    """The grid-planner options ``global_planner`` sets besides the weight and the radius."""
+    gp = scenario.global_planner
+    return {
+        "connectivity": gp.connectivity,
+        "corner_cutting": gp.corner_cutting,
+        "cost_weight": gp.cost_weight,
+        "neutral_cost": gp.neutral_cost,
+        "inflation_radius": gp.inflation_radius,
+        "cost_scaling_factor": gp.cost_scaling_factor,
+    }
 
 
 def _wrap(planner: GridPlanner, scenario: Scenario) -> GridPlanner | PreferClearance:
@@ -138,8 +160,7 @@ def astar(scenario: Scenario) -> AStar | PreferClearance:
     AStar(connectivity=8, corner_cutting=False, robot_radius=0.5, weight=1.0)
     """
     gp = scenario.global_planner
-    base = AStar(weight=gp.weight, robot_radius=planning_radius(scenario),
-                 connectivity=gp.connectivity, corner_cutting=gp.corner_cutting)
+    base = AStar(weight=gp.weight, robot_radius=planning_radius(scenario), **_options(scenario))
     return _wrap(base, scenario)
 
 
@@ -156,9 +177,7 @@ def dijkstra(scenario: Scenario) -> Dijkstra | PreferClearance:
     Dijkstra or PreferClearance
         Wrapped when the scenario asks for an inflation margin or uses a map file.
     """
-    gp = scenario.global_planner
-    base = Dijkstra(robot_radius=planning_radius(scenario), connectivity=gp.connectivity,
-                    corner_cutting=gp.corner_cutting)
+    base = Dijkstra(robot_radius=planning_radius(scenario), **_options(scenario))
     return _wrap(base, scenario)
 
 
@@ -181,9 +200,10 @@ def dstar_lite(scenario: Scenario) -> DStarLitePlanner | PreferClearance:
     >>> dstar_lite(get_scenario("subgoal-12x12"))
     DStarLitePlanner(connectivity=8, corner_cutting=False, robot_radius=0.5)
     """
-    gp = scenario.global_planner
-    base = DStarLitePlanner(robot_radius=planning_radius(scenario), connectivity=gp.connectivity,
-                            corner_cutting=gp.corner_cutting)
+    try:
+        base = DStarLitePlanner(robot_radius=planning_radius(scenario), **_options(scenario))
+    except ConfigError as exc:
+        raise ConfigError(f"global_planner.{exc}") from None
     return _wrap(base, scenario)
 
 
@@ -211,10 +231,8 @@ def jps(scenario: Scenario) -> JPS | PreferClearance:
     >>> jps(get_scenario("subgoal-12x12"))
     JPS(connectivity=8, corner_cutting=False, robot_radius=0.5)
     """
-    gp = scenario.global_planner
     try:
-        base = JPS(robot_radius=planning_radius(scenario), connectivity=gp.connectivity,
-                   corner_cutting=gp.corner_cutting)
+        base = JPS(robot_radius=planning_radius(scenario), **_options(scenario))
     except ConfigError as exc:
         raise ConfigError(f"global_planner.{exc}") from None
     return _wrap(base, scenario)

@@ -33,7 +33,7 @@ def _jps_padded(grid: OccupancyGrid, robot_radius: float) -> np.ndarray:
     return inflated.derived("jps.padded", lambda: pad(inflated.occupied))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class JPS(_GridPlanner):
     """Jump Point Search (Harabor & Grastien 2011/2014): optimal, 8-connected, octile costs.
 
@@ -72,6 +72,7 @@ symmetries; use astar or dijkstra for 4), got 4
     """
 
     name = "jps"
+    uniform_costs_only = True
 
     def __post_init__(self) -> None:
         super().__post_init__()
