@@ -356,3 +356,44 @@ def _drive_at_wall(brake_check: bool, objective: str) -> float:
 def test_brake_check_stops_before_a_wall_a_short_horizon_cannot_see(objective: str) -> None:
     assert _drive_at_wall(False, objective) <= 0.0  # the classic check sees 1 m: too late
     assert _drive_at_wall(True, objective) > 0.0
+
+
+def _dense_step_clearance(robot, pose, v, w, dt, pts, n=4000):
+    """Brute force: the rectangle's clearance to points over the step, sampled n times per
+    phase (turn in place, then drive along the new heading), with an independent box distance."""
+    import numpy as np
+
+    hl, hw = robot.length / 2, robot.width / 2
+    x0, y0, yaw0 = pose
+    t = np.linspace(0.0, 1.0, n)
+    yaws = np.concatenate([yaw0 + w * dt * t, np.full(n, yaw0 + w * dt)])
+    xs = np.concatenate([np.full(n, x0), x0 + v * dt * t * np.cos(yaw0 + w * dt)])
+    ys = np.concatenate([np.full(n, y0), y0 + v * dt * t * np.sin(yaw0 + w * dt)])
+    dx = pts[None, :, 0] - xs[:, None]
+    dy = pts[None, :, 1] - ys[:, None]
+    c, s = np.cos(yaws)[:, None], np.sin(yaws)[:, None]
+    lx, ly = np.abs(c * dx + s * dy) - hl, np.abs(-s * dx + c * dy) - hw
+    outside = np.hypot(np.maximum(lx, 0), np.maximum(ly, 0))
+    return float(np.where((lx > 0) | (ly > 0), outside, np.maximum(lx, ly)).min())
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_rectangle_first_step_bound_never_exceeds_the_swept_clearance(seed: int) -> None:
+    import numpy as np
+
+    import groundnav as gn
+
+    rng = np.random.default_rng(seed)
+    cfg = gn.DWAConfig(robot_type="rectangle", robot_length=0.51, robot_width=0.43,
+                       max_yaw_rate=3.0, max_delta_yaw_rate=30.0, max_speed=2.0, dt=0.1)
+    planner = gn.DWAPlanner(cfg)
+    pose = np.array([0.0, 0.0, rng.uniform(-np.pi, np.pi)])
+    samples = np.column_stack([rng.uniform(-0.5, 2.0, 40), rng.uniform(-3.0, 3.0, 40)])
+    # obstacles close around the corners, where a turn sweeps outside the end poses
+    ang = rng.uniform(0, 2 * np.pi, 60)
+    pts = np.column_stack(np.array([np.cos(ang), np.sin(ang)]) * rng.uniform(0.3, 0.45, 60))
+    obs = gn.control.as_obstacles(pts)
+    bound = planner._first_step_clearance(obs, pose, samples)
+    for (v, w), b in zip(samples, bound, strict=True):
+        truth = _dense_step_clearance(cfg.robot_model, pose, v, w, 0.1, pts)
+        assert b <= max(truth, 0.0) + 1e-9  # never more clearance than the swept footprint has

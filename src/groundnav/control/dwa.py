@@ -119,6 +119,10 @@ def _add_weighted(cost, score, weight):  # pragma: no cover - compiled
         cost[i] += np.inf if math.isinf(score[i]) else weight * score[i]
 
 
+#: Headings (and drive points) at which a rectangle's next step is checked.
+FIRST_STEP_SUBSTEPS = 8
+
+
 def chord_shortfall(speeds: np.ndarray, dt: float, robot: RobotModel) -> np.ndarray | float:
     """Most clearance (m) a footprint can lose between two rollout poses ``dt`` s apart, per
     sample speed (m/s): what the clearance at the poses must be lowered by to bound the
@@ -131,8 +135,8 @@ def chord_shortfall(speeds: np.ndarray, dt: float, robot: RobotModel) -> np.ndar
     from all of it, and that clearance falls short of c by at most
     r - sqrt(r^2 - (L/2)^2), the value at c = 0 (the shortfall shrinks as c grows). Slow samples
     lose next to nothing, so creeping along a wall stays possible. For a rectangle (whose
-    corners this bound does not cover) it is 0: its mid-step grazes are left to the simulator's
-    exact check to report.
+    corners this bound does not cover) it is 0: its next step is checked densely instead
+    (:meth:`DWAPlanner._first_step_clearance`).
 
     Examples
     --------
@@ -358,6 +362,8 @@ class DWAPlanner:
         min_clear = trajectory_clearance(obs, traj, self.robot, win.obstacle_range, steps)
         if win.brake_check:
             min_clear = self._braking_clearance(obs, traj, samples, steps, min_clear)
+        if self.robot.shape == "rectangle":
+            min_clear = np.minimum(min_clear, self._first_step_clearance(obs, state, samples))
         min_clear = min_clear - chord_shortfall(samples[:, 0], win.dt, self.robot)
         if stop_at_goal:
             target = arrive_speed(state, g, lim.max_speed, lim.max_accel, lim.max_yaw_rate)
@@ -395,6 +401,33 @@ class DWAPlanner:
         evaluation = Evaluation(samples, traj, scores, cost, admissible, min_clear, chosen,
                                 window, stopped, reason)
         return cmd, evaluation
+
+    def _first_step_clearance(self, obs: Any, state: np.ndarray,
+                              samples: np.ndarray) -> np.ndarray:
+        """(K,) clearance bound of a rectangle over the step it will drive next.
+
+        Rollouts are checked at their poses, and a rectangle's corners sweep outside both ends
+        of a step while it turns. Over the next step (turn by omega dt in place, then drive
+        |v| dt along the new heading: :meth:`~groundnav.robot.RobotModel.step`) the footprint is
+        checked at ``FIRST_STEP_SUBSTEPS`` headings of the turn and as many points of the drive,
+        less 2 R sin(|omega| dt / (4 m)) (R the circumradius: no corner moves farther than that
+        from the nearest checked heading). The drive needs nothing more: a rectangle moved along
+        its own axis by no more than its length sweeps exactly the union of its two ends.
+        """
+        m = FIRST_STEP_SUBSTEPS
+        dt = self.config.window.dt
+        x0, y0, yaw0 = (float(c) for c in state[:3])
+        frac = np.arange(1, m + 1) / m
+        yaw = yaw0 + samples[:, 1:2] * dt * frac[None, :]  # (K, m) headings of the turn
+        end = yaw[:, -1:]
+        d = samples[:, 0:1] * dt * frac[None, :]  # (K, m) distances along the new heading
+        turn = np.stack([np.full_like(yaw, x0), np.full_like(yaw, y0), yaw], axis=-1)
+        drive = np.stack([x0 + d * np.cos(end), y0 + d * np.sin(end),
+                          np.broadcast_to(end, d.shape)], axis=-1)
+        poses = np.concatenate([turn, drive], axis=1)
+        clear = trajectory_clearance(obs, poses, self.robot, self.config.window.obstacle_range)
+        sweep = 2.0 * self.robot.footprint_radius * np.sin(np.abs(samples[:, 1]) * dt / (4 * m))
+        return clear - sweep
 
     def _braking_clearance(self, obs: Any, traj: np.ndarray, samples: np.ndarray,
                            steps: np.ndarray | None, min_clear: np.ndarray) -> np.ndarray:
