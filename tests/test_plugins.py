@@ -66,7 +66,7 @@ def test_registered_controller_is_chosen_by_the_scenario(example: dict) -> None:
             register_controller("pursuit-test", example["pursuit"])
     finally:
         CONTROLLERS.unregister("pursuit-test")
-    with pytest.raises(ConfigError, match=r"local_planner.type.*one of \['dwa'\]"):
+    with pytest.raises(ConfigError, match=r"local_planner.type.*one of \['dwa', 'mppi'\]"):
         gn.get_scenario("subgoal-12x12").with_overrides({"local_planner.type": "pursuit-test"})
 
 

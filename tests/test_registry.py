@@ -17,7 +17,7 @@ def test_builtin_names() -> None:
 
     assert PLANNERS.names() == ["astar", "dijkstra"] == list(PLANNERS.builtins)
     assert sorted(GRID_PLANNERS) == list(PLANNERS.builtins)  # plan(planner=...) knows them all
-    assert CONTROLLERS.names() == ["dwa"]
+    assert CONTROLLERS.names() == ["dwa", "mppi"]
     assert OBJECTIVES.names() == ["fox1997", "pythonrobotics", "ros"]
     assert set(RECOVERIES.names()) >= {"replan", "rotate", "back_up", "skip_subgoal", "wait",
                                        "clear"}

@@ -163,7 +163,7 @@ PLANNERS = Registry(
 CONTROLLERS = Registry(
     "local_planner.type",
     "groundnav.controllers",
-    {"dwa": "groundnav.control.dwa:from_scenario"},
+    {"dwa": "groundnav.control.dwa:from_scenario", "mppi": "groundnav.control.mppi:from_scenario"},
 )
 
 #: DWA objectives: ``factory(config) -> Preset or list of critics`` (critics with gains).

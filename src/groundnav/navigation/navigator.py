@@ -423,6 +423,9 @@ class _Run:
         out = self.controller.command(self.pose, self.twist, tuple(sub), self.local_obs,
                                       self.mgr.remaining_path(), **kwargs)
         cmd, evaluation = out if isinstance(out, tuple) else (out, None)
+        note = getattr(evaluation, "note", None)
+        if note:
+            self.rec.event(self.t, "controller", str(note))
         stopped = bool(getattr(evaluation, "stopped", False))
         if stopped and not self.stopping:
             self.rec.event(self.t, "dwa_stop", getattr(evaluation, "reason", "stopped"))

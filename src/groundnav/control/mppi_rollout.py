@@ -1,0 +1,335 @@
+"""MPPI's compiled inner loop: clip K control sequences to the limits, roll them out, and give
+every pose its exact footprint clearance from a spatial hash of the obstacles.
+
+One pass per sample: the sequence is clipped step by step to the
+speed, yaw-rate and acceleration limits (from the current twist), integrated with the
+``robot.py`` Euler model (yaw first, then straight along the new heading), and each pose's
+clearance to the obstacle discs is computed exactly for a circle or a rectangle, up to a cutoff
+(beyond it the clearance is reported as the cutoff).
+
+Collision between poses (the simulator checks the continuous motion) is bounded, not sampled:
+
+- circle: the centre moves along a chord of length L = |v| dt, so requiring
+  ``chord_shortfall`` = r - sqrt(r^2 - (L/2)^2) more clearance at both ends covers the chord;
+- rectangle: the straight part moves along the rectangle's own long axis, so (for L at most its
+  length) the swept box is exactly the union of the two end boxes; the turn in place at the
+  start of the step moves any footprint point by at most R |dyaw| / 2 from the nearer of its two
+  end configurations (R the circumscribed radius), so the two end configurations of the turn,
+  (x_t, yaw_t) and (x_t, yaw_t+1), must clear that much more.
+
+A sample's ``slack`` is the smallest (clearance - required) over its poses: it is admissible
+when the slack is positive. The current pose needs no safety margin (only the motion bound),
+so a robot that is already closer than the margin can still drive away.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from groundnav.control.window import kernel_array
+
+__all__ = ["ObstacleHash", "evaluate", "polyline_distance", "pursuit_sequences"]
+
+
+class ObstacleHash:
+    """Obstacle discs (centres + one radius) bucketed in a uniform grid for range queries.
+
+    Points are sorted by cell (row-major), so the cells of one grid row that a query touches
+    are one contiguous slice. ``bounds`` (x_lo, y_lo, x_hi, y_hi) marks the region outside
+    which every pose collides (a map's edge), infinite for free space.
+    """
+
+    def __init__(self, points: np.ndarray, radius: float, cell: float,
+                 bounds: tuple[float, float, float, float] | None = None) -> None:
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        self.radius = float(radius)
+        self.cell = float(cell)
+        if len(pts):
+            lo = pts.min(axis=0)
+            n = np.floor((pts.max(axis=0) - lo) / cell).astype(np.int64) + 1
+        else:
+            lo, n = np.zeros(2), np.ones(2, dtype=np.int64)
+        self.origin = lo
+        self.nx, self.ny = int(n[0]), int(n[1])
+        cx = np.floor((pts[:, 0] - lo[0]) / cell).astype(np.int64)
+        cy = np.floor((pts[:, 1] - lo[1]) / cell).astype(np.int64)
+        key = np.clip(cy, 0, self.ny - 1) * self.nx + np.clip(cx, 0, self.nx - 1)
+        order = np.argsort(key, kind="stable")
+        self.ox = kernel_array(pts[order, 0])
+        self.oy = kernel_array(pts[order, 1])
+        self.start = kernel_array(np.searchsorted(key[order], np.arange(self.nx * self.ny + 1)),
+                                  np.int64)
+        b = bounds if bounds is not None else (-math.inf, -math.inf, math.inf, math.inf)
+        self.bounds = kernel_array(b)
+
+    def __len__(self) -> int:
+        return len(self.ox)
+
+    def hash_params(self) -> np.ndarray:
+        """(x_lo, y_lo, 1/cell, nx, ny) for the kernels."""
+        return np.array([self.origin[0], self.origin[1], 1.0 / self.cell, self.nx, self.ny])
+
+
+@njit(cache=True, inline="always")
+def _clearance(px, py, c, s, ox, oy, start, hp, bounds, circle, rad, hl, hw, obs_r,
+               reach, cutoff):  # pragma: no cover - compiled
+    """Footprint clearance (m) of one pose to the hashed discs, at most ``cutoff``."""
+    if px < bounds[0] or py < bounds[1] or px > bounds[2] or py > bounds[3]:
+        return -np.inf
+    x_lo, y_lo, inv, nx, ny = hp[0], hp[1], hp[2], int(hp[3]), int(hp[4])
+    cx0 = max(int(math.floor((px - reach - x_lo) * inv)), 0)
+    cx1 = min(int(math.floor((px + reach - x_lo) * inv)), nx - 1)
+    cy0 = max(int(math.floor((py - reach - y_lo) * inv)), 0)
+    cy1 = min(int(math.floor((py + reach - y_lo) * inv)), ny - 1)
+    best = cutoff
+    if cx0 > cx1:
+        return best
+    reach2 = reach * reach
+    for cy in range(cy0, cy1 + 1):
+        row = cy * nx
+        for j in range(start[row + cx0], start[row + cx1 + 1]):
+            dx = ox[j] - px
+            dy = oy[j] - py
+            d2 = dx * dx + dy * dy
+            if d2 >= reach2:
+                continue
+            if circle:
+                d = math.sqrt(d2) - rad
+            else:
+                lx = abs(c * dx + s * dy) - hl
+                ly = abs(-s * dx + c * dy) - hw
+                if lx > 0.0 or ly > 0.0:
+                    d = math.sqrt(max(lx, 0.0) ** 2 + max(ly, 0.0) ** 2)
+                else:
+                    d = max(lx, ly)
+            d -= obs_r
+            if d < best:
+                best = d
+    return best
+
+
+@njit(cache=True, inline="always")
+def _clip(u, prev, lo, hi, step):  # pragma: no cover - compiled
+    """``u`` clipped to [lo, hi] and to prev +- step; outside the limits, the reachable value
+    nearest them (as the dynamic window)."""
+    a = max(lo, prev - step)
+    b = min(hi, prev + step)
+    if a > b:
+        return prev - step if prev > hi else prev + step
+    return min(max(u, a), b)
+
+
+@njit(cache=True)
+def _evaluate(state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goal, cutoff,
+              u, traj, clear, slack, hit):  # pragma: no cover - compiled
+    k_n, n_t = raw.shape[0], raw.shape[1]
+    circle = geom[0] == 0.0
+    rad, hl, hw, fp_r, obs_r = geom[1], geom[2], geom[3], geom[4], geom[5]
+    reach = fp_r + obs_r + cutoff
+    length = 2.0 * hl
+    x0, y0, yaw0 = state[0], state[1], state[2]
+    c0 = _clearance(x0, y0, math.cos(yaw0), math.sin(yaw0), ox, oy, start, hp, bounds, circle,
+                    rad, hl, hw, obs_r, reach, cutoff)
+    for k in range(k_n):
+        x, y, yaw = x0, y0, yaw0
+        v_prev, w_prev = state[3], state[4]
+        c_prev = c0
+        m_prev = 0.0  # the current pose needs no safety margin
+        worst = np.inf
+        arrived = False
+        first = n_t
+        for t in range(n_t):
+            v = _clip(raw[k, t, 0], v_prev, lim[0], lim[1], lim[3] * dt)
+            w = _clip(raw[k, t, 1], w_prev, -lim[2], lim[2], lim[4] * dt)
+            u[k, t, 0] = v
+            u[k, t, 1] = w
+            v_prev, w_prev = v, w
+            yaw_new = yaw + w * dt
+            cn, sn = math.cos(yaw_new), math.sin(yaw_new)
+            if circle:
+                half = 0.5 * abs(v) * dt
+                short = rad - math.sqrt(rad * rad - half * half) if half < rad else half
+                need_prev = m_prev + short
+                need_new = margin + short
+            else:
+                rot = 0.5 * fp_r * abs(w) * dt
+                need_prev = m_prev + rot
+                need_new = margin if abs(v) * dt <= length else margin + 0.5 * abs(v) * dt
+                if not arrived:
+                    ci = _clearance(x, y, cn, sn, ox, oy, start, hp, bounds, circle, rad, hl,
+                                    hw, obs_r, reach, cutoff)
+                    worst = min(worst, ci - margin - rot)
+            if not arrived:
+                worst = min(worst, c_prev - need_prev)
+            x += v * cn * dt
+            y += v * sn * dt
+            yaw = yaw_new
+            cc = _clearance(x, y, cn, sn, ox, oy, start, hp, bounds, circle, rad, hl, hw,
+                            obs_r, reach, cutoff)
+            traj[k, t, 0] = x
+            traj[k, t, 1] = y
+            traj[k, t, 2] = yaw
+            clear[k, t] = cc
+            if not arrived:
+                worst = min(worst, cc - need_new)
+                dx, dy = x - goal[0], y - goal[1]
+                if dx * dx + dy * dy <= goal[2]:
+                    arrived = True
+            if first == n_t and worst <= 0.0:
+                first = t
+            c_prev, m_prev = cc, margin
+        slack[k] = worst
+        hit[k] = first
+
+
+def evaluate(
+    state: np.ndarray,
+    raw: np.ndarray,
+    limits: np.ndarray,
+    dt: float,
+    obstacles: ObstacleHash,
+    geom: np.ndarray,
+    margin: float,
+    goal: np.ndarray,
+    cutoff: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Clip, roll out and check K control sequences in one compiled pass.
+
+    Parameters
+    ----------
+    state : (5,)
+        x, y, yaw of the robot and its current v, omega.
+    raw : (K, T, 2)
+        Sampled (v, omega) sequences.
+    limits : (5,)
+        min_speed, max_speed, max_yaw_rate, max_accel, max_delta_yaw_rate.
+    dt : float
+        Step (s).
+    obstacles : ObstacleHash
+        The obstacle discs.
+    geom : (6,)
+        shape (0 circle, 1 rectangle), radius, half length, half width, circumscribed radius,
+        obstacle disc radius.
+    margin : float
+        Clearance (m) every predicted pose must keep.
+    goal : (3,)
+        gx, gy and the squared arrival radius: poses after the first within it are not checked
+        (the run ends there); 0 disables.
+    cutoff : float
+        Largest clearance reported (m).
+
+    Returns
+    -------
+    u : (K, T, 2)
+        The clipped sequences.
+    traj : (K, T, 3)
+        Poses after each step.
+    clear : (K, T)
+        Footprint clearance of each pose (at most ``cutoff``; -inf off the map).
+    slack : (K,)
+        Smallest clearance minus its requirement; > 0 means the rollout is collision-free.
+    hit : (K,) int
+        Index of the first step whose motion violates its requirement (T when none does).
+    """
+    r = kernel_array(raw)
+    k, n_t = r.shape[0], r.shape[1]
+    u = np.empty((k, n_t, 2))
+    traj = np.empty((k, n_t, 3))
+    clear = np.empty((k, n_t))
+    slack = np.empty(k)
+    hit = np.empty(k, dtype=np.int64)
+    _evaluate(kernel_array(state), r, kernel_array(limits), float(dt), obstacles.ox,
+              obstacles.oy, obstacles.start, obstacles.hash_params(), obstacles.bounds,
+              kernel_array(geom), float(margin), kernel_array(goal), float(cutoff),
+              u, traj, clear, slack, hit)
+    return u, traj, clear, slack, hit
+
+
+@njit(cache=True)
+def _polyline_distance(traj, stride, seg):  # pragma: no cover - compiled
+    k_n, n_t = traj.shape[0], traj.shape[1]
+    n_s = (n_t + stride - 1) // stride
+    out = np.empty((k_n, n_s))
+    m = max(seg.shape[0] - 1, 1)
+    ax = np.empty(m)
+    ay = np.empty(m)
+    ex = np.empty(m)
+    ey = np.empty(m)
+    inv = np.empty(m)
+    for j in range(m):
+        b = min(j + 1, seg.shape[0] - 1)
+        ax[j], ay[j] = seg[j, 0], seg[j, 1]
+        ex[j], ey[j] = seg[b, 0] - seg[j, 0], seg[b, 1] - seg[j, 1]
+        ll = ex[j] * ex[j] + ey[j] * ey[j]
+        inv[j] = 0.0 if ll <= 0.0 else 1.0 / ll
+    for k in range(k_n):
+        for i in range(n_s):
+            t = min(i * stride + stride - 1, n_t - 1)
+            px, py = traj[k, t, 0], traj[k, t, 1]
+            best = np.inf
+            for j in range(m):
+                qx, qy = px - ax[j], py - ay[j]
+                f = min(max((qx * ex[j] + qy * ey[j]) * inv[j], 0.0), 1.0)
+                dx, dy = qx - f * ex[j], qy - f * ey[j]
+                d2 = dx * dx + dy * dy
+                if d2 < best:
+                    best = d2
+            out[k, i] = math.sqrt(best)
+    return out
+
+
+def polyline_distance(trajectories: np.ndarray, polyline: np.ndarray,
+                      stride: int = 1) -> np.ndarray:
+    """(K, ceil(T / stride)) distance (m) of every ``stride``-th pose (the last of each group
+    of ``stride``, so the final pose is always included) to the (M, 2) polyline."""
+    seg = kernel_array(np.asarray(polyline, dtype=float).reshape(-1, 2))
+    return _polyline_distance(kernel_array(trajectories), int(stride), seg)
+
+
+@njit(cache=True)
+def _pursuit(state, lim, dt, n_t, path, lookahead, gain, out):  # pragma: no cover - compiled
+    n_p = path.shape[0]
+    for k in range(lookahead.shape[0]):
+        x, y, yaw, v, w = state[0], state[1], state[2], state[3], state[4]
+        near = 0
+        for t in range(n_t):
+            best = np.inf
+            for j in range(near, n_p):  # the nearest path point, never going back
+                d2 = (path[j, 0] - x) ** 2 + (path[j, 1] - y) ** 2
+                if d2 < best:
+                    best, near = d2, j
+            j = near
+            while j < n_p - 1 and ((path[j, 0] - x) ** 2 + (path[j, 1] - y) ** 2
+                                   < lookahead[k] ** 2):
+                j += 1
+            err = math.atan2(path[j, 1] - y, path[j, 0] - x) - yaw
+            err = (err + math.pi) % (2.0 * math.pi) - math.pi
+            w_goal = max(-lim[2], min(lim[2], gain * err))
+            v_goal = lim[1] * max(math.cos(err), 0.0) ** 2
+            v = _clip(v_goal, v, lim[0], lim[1], lim[3] * dt)
+            w = _clip(w_goal, w, -lim[2], lim[2], lim[4] * dt)
+            out[k, t, 0] = v
+            out[k, t, 1] = w
+            yaw += w * dt
+            x += v * math.cos(yaw) * dt
+            y += v * math.sin(yaw) * dt
+
+
+def pursuit_sequences(state: np.ndarray, limits: np.ndarray, dt: float, steps: int,
+                      path: np.ndarray, lookaheads: np.ndarray, gain: float = 3.0) -> np.ndarray:
+    """(L, T, 2) control sequences that chase the point ``lookahead`` m ahead on ``path``, one
+    per lookahead: yaw rate ``gain`` x heading error, speed max_speed x cos^2(heading error)
+    (turn in place when the point is behind), within the acceleration limits.
+
+    A pure-pursuit flavoured seed for the sampler (R. C. Coulter, "Implementation of the Pure
+    Pursuit Path Tracking Algorithm", CMU-RI-TR-92-01, 1992, simplified to a heading
+    controller): Gaussian noise around a stalled warm start rarely finds "turn, then go".
+    """
+    look = kernel_array(lookaheads)
+    out = np.empty((len(look), int(steps), 2))
+    _pursuit(kernel_array(state), kernel_array(limits), float(dt), int(steps),
+             kernel_array(np.asarray(path, dtype=float).reshape(-1, 2)), look, float(gain), out)
+    return out
