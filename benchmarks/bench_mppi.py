@@ -1,7 +1,7 @@
 """Time per MPPI control step against DWA's objectives, one process.
 
 Run: ``python benchmarks/bench_mppi.py [--threads N]``. MPPI at its defaults (2,000 samples x
-30 steps, dt 0.1 s) and the DWA objectives (default DWAConfig window, 405 samples x 30 steps) on
+30 steps, dt 0.1 s; serial, and with ``parallel=True``) and the DWA objectives (default DWAConfig window, 405 samples x 30 steps) on
 the same random point obstacles (100 / 1,000 / 10,000 in a 40 m x 40 m square, none within
 2.5 m of the robot), BARN-like limits (2 m/s), a straight 20 m path; best of 30 steps after a
 warm-up, for the circle and the rectangle footprint. ``--threads`` sets numba's thread count
@@ -69,12 +69,13 @@ def main() -> None:
     path = np.column_stack([np.linspace(0.0, 20.0, 201), np.zeros(201)])
     print(f"numba threads: {numba.get_num_threads()}, load average: "
           f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
-    print("| robot | obstacles | mppi ms/step | dwa pythonrobotics | dwa ros | dwa fox1997 | "
-          "mppi / dwa ros |")
-    print("| --- | --- | ---: | ---: | ---: | ---: | ---: |")
+    print("| robot | obstacles | mppi ms/step | mppi parallel | dwa pythonrobotics | dwa ros | "
+          "dwa fox1997 | mppi / dwa ros |")
+    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |")
     for shape, robot in ROBOTS.items():
         mppi = MPPIPlanner(MPPIConfig(robot=robot))
-        peers = {o: dwa(o, robot) for o in ("pythonrobotics", "ros", "fox1997")}
+        peers = {"parallel": MPPIPlanner(MPPIConfig(robot=robot, parallel=True))}
+        peers.update({o: dwa(o, robot) for o in ("pythonrobotics", "ros", "fox1997")})
         for n in (100, 1000, 10_000):
             obs = PointObstacles(random_points(n), radius=0.075)
             times = {}
@@ -82,12 +83,13 @@ def main() -> None:
                 planner.command(pose, twist, goal, obs, path)
                 times[name] = best_of(
                     lambda p=planner, o=obs: p.command(pose, twist, goal, o, path), 30) * 1e3
-            print(f"| {shape} | {n:,} | {times['mppi']:.2f} | {times['pythonrobotics']:.2f} | "
+            print(f"| {shape} | {n:,} | {times['mppi']:.2f} | {times['parallel']:.2f} | "
+                  f"{times['pythonrobotics']:.2f} | "
                   f"{times['ros']:.2f} | {times['fox1997']:.2f} | "
                   f"{times['mppi'] / times['ros']:.1f}x |")
         kernel = kernel_time(mppi, PointObstacles(random_points(1000), radius=0.075))
         print(f"  {shape}, 1,000 obstacles: compiled rollout + clearance {kernel * 1e3:.2f} ms "
-              "of the step")
+              "of the (serial) step")
 
 
 if __name__ == "__main__":

@@ -475,3 +475,14 @@ def test_ignore_yaw_loads_a_rotated_ros_map(shared_data) -> None:
     assert loaded.exit_code == 0, loaded.stderr
     # 10 x 10 cells of 0.1 m from (2, 3): along the free bottom row, then up the free column
     assert json.loads(loaded.stdout)["points"][-1] == [2.95, 3.95]
+
+
+def test_bench_barn_controller_option(shared_data, tmp_path: Path) -> None:
+    r = invoke("bench", "barn", "--controller", "nope", "--out", str(tmp_path / "x"))
+    assert r.exit_code == 2
+    assert "--controller must be one of ['dwa', 'mppi'], got 'nope'" in one_error_line(r)
+    out = tmp_path / "barn"
+    r = invoke("bench", "barn", "--controller", "mppi", "--worlds", "0:1", "--workers", "1",
+               "--data", str(shared_data / "barn"), "--out", str(out))
+    assert r.exit_code == 0, r.output
+    assert "BARN (circle, mppi): 1/1 reached (100.0 %), 0 collisions" in r.stdout

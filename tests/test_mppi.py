@@ -69,9 +69,9 @@ def test_obstacle_critic_repulsion_and_collision_by_hand():
     clear = np.array([[0.3, 0.15, 0.0], [0.6, 0.6, 0.6], [0.6, 0.6, 0.6]])
     out = scored(ObstacleCritic(repulsion_distance=0.3, collision_cost=6.0), traj,
                  clearance=clear, hit=[3, 1, 0])
-    # repulsion (0 + 0.5 + 1) / 3; a collision at step 1 of 3 costs 6 * 2/3; at step 0 inf
+    # repulsion (0 + 0.5 + 1) / 3; a collision at step 1 of 3 costs 6 * (2/3)^2; at 0 inf
     assert out[0] == pytest.approx(0.5)
-    assert out[1] == pytest.approx(4.0)
+    assert out[1] == pytest.approx(6.0 * 4 / 9)
     assert out[2] == math.inf
 
 

@@ -24,7 +24,7 @@ from groundnav.cli.common import (
     progress_bar,
 )
 from groundnav.errors import ConfigError
-from groundnav.registry import OBJECTIVES
+from groundnav.registry import CONTROLLERS, OBJECTIVES
 
 if TYPE_CHECKING:
     from groundnav.experiments.barn import BarnResult
@@ -98,6 +98,10 @@ def barn(
     objective: Annotated[
         str, typer.Option(help="DWA objective: pythonrobotics, ros or fox1997.")
     ] = "ros",
+    controller: Annotated[
+        str, typer.Option(help="Local planner (a registered controller: dwa, mppi, ...); "
+                          "the same as --set local_planner.type=NAME.")
+    ] = "dwa",
     set_: Annotated[
         list[str] | None,
         typer.Option("--set", help="Override a BARN scenario key: KEY=VALUE (repeatable).",
@@ -118,7 +122,14 @@ def barn(
         raise ConfigError(f"--robot must be one of {list(SHAPES)}, got {robot!r}")
     if objective not in OBJECTIVES:
         raise ConfigError(f"--objective must be one of {OBJECTIVES.names()}, got {objective!r}")
+    if controller not in CONTROLLERS:
+        raise ConfigError(f"--controller must be one of {CONTROLLERS.names()}, "
+                          f"got {controller!r}")
     over = dict(parse_set(s) for s in (set_ or []))
+    if controller != "dwa":
+        over.setdefault("local_planner.type", controller)
+    label = str(over.get("local_planner.type", "dwa"))
+    label = objective if label == "dwa" else label
     check_input_path("--data", data)
     check_output_path("--out", out, "folder")
     with progress_bar("bench barn", not as_json) as cb:
@@ -128,7 +139,7 @@ def barn(
     if as_json:
         typer.echo(json.dumps(res.as_dict(), default=str))
     else:
-        _print_barn(res, robot, objective, out)
+        _print_barn(res, robot, label, out)
     if not res.completed:
         interrupted(res.worlds, -1, out)
     if res.errors:

@@ -122,7 +122,7 @@ class MPPIConfig:
         Clearance (m) below which the obstacle critic repels.
     collision_cost : float
         Obstacle-critic cost of a rollout that comes within the margin at step ``hit``, times
-        (T - hit) / T (the sooner the dearer; in the first step ``inf``), see
+        ((T - hit) / T)^2 (the sooner the dearer; in the first step ``inf``), see
         :class:`~groundnav.control.mppi_critics.ObstacleCritic`.
     inflation_radius, cost_scaling_factor : float
         The graded cost (ROS inflation layer) of the cost critic.
@@ -139,6 +139,9 @@ class MPPIConfig:
         The critics' weights (0 .. 1e6).
     seed : int
         Seed of the noise generator (re-seeded at ``reset()``).
+    parallel : bool
+        Split the samples of the compiled pass over numba's threads: the same result, faster
+        on idle cores, slower on oversubscribed ones (a shared machine, parallel sweeps).
     """
 
     robot: RobotModel = field(default_factory=RobotModel)
@@ -168,6 +171,7 @@ class MPPIConfig:
     prefer_forward_weight: float = 5.0
     constraint_weight: float = 2.0
     seed: int = 0
+    parallel: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.robot, RobotModel):
@@ -194,6 +198,8 @@ class MPPIConfig:
         for name in WEIGHTS:
             put(self, name, _float_in(name, getattr(self, name), 0.0, 1e6))
         put(self, "seed", _int_in("seed", self.seed, 0, 2**63 - 1))
+        if not isinstance(self.parallel, (bool, np.bool_)):
+            raise ConfigError(f"parallel must be true or false, got {self.parallel!r}")
 
     @property
     def horizon(self) -> float:
@@ -417,7 +423,7 @@ class MPPIPlanner:
                 state, self._limits, cfg.dt, n_t, route, PURSUIT_LOOKAHEADS)
         u, traj, clear, slack, hit = evaluate(state, raw, self._limits, cfg.dt, hashed,
                                               self._geom_of(hashed), cfg.safety_margin, goal3,
-                                              self._cutoff)
+                                              self._cutoff, cfg.parallel)
         ctx = MPPIContext(state[:3].copy(), route[-1].copy(), route, raw, u, clear, slack, hit,
                           self.robot, cfg.dt, costmap)
         scores, cost = self._score(ctx, traj)

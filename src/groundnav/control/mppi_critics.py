@@ -118,9 +118,9 @@ class ObstacleCritic(MPPICritic):
     inside the inflation distance).
 
     The mean repulsion ``max(0, 1 - clearance / repulsion_distance)`` over the poses, plus
-    ``collision_cost * (T - hit) / T`` for a rollout whose footprint comes within the safety
+    ``collision_cost * ((T - hit) / T)^2`` for a rollout whose footprint comes within the safety
     margin at step ``hit`` (exact for circle and rectangle, see :mod:`mppi_rollout`): the sooner
-    the collision, the dearer. A collision in the first step is ``inf``. A later one is finite
+    the collision, the dearer; one at the horizon's end costs next to nothing. A collision in the first step is ``inf``. A later one is finite
     on purpose: the controller replans every step and executes a first step only if braking
     from it stays clear, so a sample that is fast now and would have to turn or brake later
     is not thrown away (otherwise only crawling samples survive a cluttered horizon).
@@ -139,7 +139,8 @@ class ObstacleCritic(MPPICritic):
         n_t = trajectories.shape[1]
         rep = np.maximum(0.0, 1.0 - np.maximum(ctx.clearance, 0.0) / self.repulsion_distance)
         out = rep.mean(axis=1)
-        out += np.where(ctx.hit < n_t, self.collision_cost * (n_t - ctx.hit) / n_t, 0.0)
+        late = (n_t - ctx.hit) / n_t
+        out += np.where(ctx.hit < n_t, self.collision_cost * late * late, 0.0)
         out[ctx.hit == 0] = np.inf
         return out
 

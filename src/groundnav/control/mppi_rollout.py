@@ -1,7 +1,8 @@
 """MPPI's compiled inner loop: clip K control sequences to the limits, roll them out, and give
 every pose its exact footprint clearance from a spatial hash of the obstacles.
 
-One pass per sample: the sequence is clipped step by step to the
+One pass per sample (optionally split over numba's threads; each sample writes only its own
+rows, so the result does not depend on the thread count): the sequence is clipped step by step to the
 speed, yaw-rate and acceleration limits (from the current twist), integrated with the
 ``robot.py`` Euler model (yaw first, then straight along the new heading), and each pose's
 clearance to the obstacle discs is computed exactly for a circle or a rectangle, up to a cutoff
@@ -27,7 +28,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from groundnav.control.window import kernel_array
 
@@ -122,67 +123,90 @@ def _clip(u, prev, lo, hi, step):  # pragma: no cover - compiled
     return min(max(u, a), b)
 
 
-@njit(cache=True)
-def _evaluate(state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goal, cutoff,
-              u, traj, clear, slack, hit):  # pragma: no cover - compiled
-    k_n, n_t = raw.shape[0], raw.shape[1]
+@njit(cache=True, inline="always")
+def _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goal, cutoff,
+            c0, u, traj, clear, slack, hit):  # pragma: no cover - compiled
+    """Clip, roll out and check sample ``k`` (see :func:`evaluate`)."""
+    n_t = raw.shape[1]
     circle = geom[0] == 0.0
     rad, hl, hw, fp_r, obs_r = geom[1], geom[2], geom[3], geom[4], geom[5]
     reach = fp_r + obs_r + cutoff
     length = 2.0 * hl
-    x0, y0, yaw0 = state[0], state[1], state[2]
-    c0 = _clearance(x0, y0, math.cos(yaw0), math.sin(yaw0), ox, oy, start, hp, bounds, circle,
-                    rad, hl, hw, obs_r, reach, cutoff)
-    for k in range(k_n):
-        x, y, yaw = x0, y0, yaw0
-        v_prev, w_prev = state[3], state[4]
-        c_prev = c0
-        m_prev = 0.0  # the current pose needs no safety margin
-        worst = np.inf
-        arrived = False
-        first = n_t
-        for t in range(n_t):
-            v = _clip(raw[k, t, 0], v_prev, lim[0], lim[1], lim[3] * dt)
-            w = _clip(raw[k, t, 1], w_prev, -lim[2], lim[2], lim[4] * dt)
-            u[k, t, 0] = v
-            u[k, t, 1] = w
-            v_prev, w_prev = v, w
-            yaw_new = yaw + w * dt
-            cn, sn = math.cos(yaw_new), math.sin(yaw_new)
-            if circle:
-                half = 0.5 * abs(v) * dt
-                short = rad - math.sqrt(rad * rad - half * half) if half < rad else half
-                need_prev = m_prev + short
-                need_new = margin + short
-            else:
-                rot = 0.5 * fp_r * abs(w) * dt
-                need_prev = m_prev + rot
-                need_new = margin if abs(v) * dt <= length else margin + 0.5 * abs(v) * dt
-                if not arrived:
-                    ci = _clearance(x, y, cn, sn, ox, oy, start, hp, bounds, circle, rad, hl,
-                                    hw, obs_r, reach, cutoff)
-                    worst = min(worst, ci - margin - rot)
+    x, y, yaw = state[0], state[1], state[2]
+    v_prev, w_prev = state[3], state[4]
+    c_prev = c0
+    m_prev = 0.0  # the current pose needs no safety margin
+    worst = np.inf
+    arrived = False
+    first = n_t
+    for t in range(n_t):
+        v = _clip(raw[k, t, 0], v_prev, lim[0], lim[1], lim[3] * dt)
+        w = _clip(raw[k, t, 1], w_prev, -lim[2], lim[2], lim[4] * dt)
+        u[k, t, 0] = v
+        u[k, t, 1] = w
+        v_prev, w_prev = v, w
+        yaw_new = yaw + w * dt
+        cn, sn = math.cos(yaw_new), math.sin(yaw_new)
+        if circle:
+            half = 0.5 * abs(v) * dt
+            short = rad - math.sqrt(rad * rad - half * half) if half < rad else half
+            need_prev = m_prev + short
+            need_new = margin + short
+        else:
+            rot = 0.5 * fp_r * abs(w) * dt
+            need_prev = m_prev + rot
+            need_new = margin if abs(v) * dt <= length else margin + 0.5 * abs(v) * dt
             if not arrived:
-                worst = min(worst, c_prev - need_prev)
-            x += v * cn * dt
-            y += v * sn * dt
-            yaw = yaw_new
-            cc = _clearance(x, y, cn, sn, ox, oy, start, hp, bounds, circle, rad, hl, hw,
-                            obs_r, reach, cutoff)
-            traj[k, t, 0] = x
-            traj[k, t, 1] = y
-            traj[k, t, 2] = yaw
-            clear[k, t] = cc
-            if not arrived:
-                worst = min(worst, cc - need_new)
-                dx, dy = x - goal[0], y - goal[1]
-                if dx * dx + dy * dy <= goal[2]:
-                    arrived = True
-            if first == n_t and worst <= 0.0:
-                first = t
-            c_prev, m_prev = cc, margin
-        slack[k] = worst
-        hit[k] = first
+                ci = _clearance(x, y, cn, sn, ox, oy, start, hp, bounds, circle, rad, hl,
+                                hw, obs_r, reach, cutoff)
+                worst = min(worst, ci - margin - rot)
+        if not arrived:
+            worst = min(worst, c_prev - need_prev)
+        x += v * cn * dt
+        y += v * sn * dt
+        yaw = yaw_new
+        cc = _clearance(x, y, cn, sn, ox, oy, start, hp, bounds, circle, rad, hl, hw,
+                        obs_r, reach, cutoff)
+        traj[k, t, 0] = x
+        traj[k, t, 1] = y
+        traj[k, t, 2] = yaw
+        clear[k, t] = cc
+        if not arrived:
+            worst = min(worst, cc - need_new)
+            dx, dy = x - goal[0], y - goal[1]
+            if dx * dx + dy * dy <= goal[2]:
+                arrived = True
+        if first == n_t and worst <= 0.0:
+            first = t
+        c_prev, m_prev = cc, margin
+    slack[k] = worst
+    hit[k] = first
+
+
+@njit(cache=True, inline="always")
+def _start_clearance(state, ox, oy, start, hp, bounds, geom, cutoff):  # pragma: no cover
+    reach = geom[4] + geom[5] + cutoff
+    return _clearance(state[0], state[1], math.cos(state[2]), math.sin(state[2]), ox, oy,
+                      start, hp, bounds, geom[0] == 0.0, geom[1], geom[2], geom[3], geom[5],
+                      reach, cutoff)
+
+
+@njit(cache=True)
+def _evaluate_serial(state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goal,
+                     cutoff, u, traj, clear, slack, hit):  # pragma: no cover - compiled
+    c0 = _start_clearance(state, ox, oy, start, hp, bounds, geom, cutoff)
+    for k in range(raw.shape[0]):
+        _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goal, cutoff,
+                c0, u, traj, clear, slack, hit)
+
+
+@njit(cache=True, parallel=True)
+def _evaluate_parallel(state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goal,
+                       cutoff, u, traj, clear, slack, hit):  # pragma: no cover - compiled
+    c0 = _start_clearance(state, ox, oy, start, hp, bounds, geom, cutoff)
+    for k in prange(raw.shape[0]):
+        _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goal, cutoff,
+                c0, u, traj, clear, slack, hit)
 
 
 def evaluate(
@@ -195,6 +219,7 @@ def evaluate(
     margin: float,
     goal: np.ndarray,
     cutoff: float,
+    parallel: bool = False,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Clip, roll out and check K control sequences in one compiled pass.
 
@@ -220,6 +245,9 @@ def evaluate(
         (the run ends there); 0 disables.
     cutoff : float
         Largest clearance reported (m).
+    parallel : bool
+        Split the samples over numba's threads (the same result; faster on idle cores, slower
+        when the cores are oversubscribed).
 
     Returns
     -------
@@ -241,7 +269,8 @@ def evaluate(
     clear = np.empty((k, n_t))
     slack = np.empty(k)
     hit = np.empty(k, dtype=np.int64)
-    _evaluate(kernel_array(state), r, kernel_array(limits), float(dt), obstacles.ox,
+    kernel = _evaluate_parallel if parallel else _evaluate_serial
+    kernel(kernel_array(state), r, kernel_array(limits), float(dt), obstacles.ox,
               obstacles.oy, obstacles.start, obstacles.hash_params(), obstacles.bounds,
               kernel_array(geom), float(margin), kernel_array(goal), float(cutoff),
               u, traj, clear, slack, hit)
