@@ -1,12 +1,12 @@
 """Time per MPPI control step against DWA's objectives, one process.
 
 Run: ``python benchmarks/bench_mppi.py [--threads N]``. MPPI at its defaults (2,000 samples x
-30 steps, dt 0.1 s; serial, and with ``parallel=True``) and the DWA objectives (default DWAConfig window, 405 samples x 30 steps) on
-the same random point obstacles (100 / 1,000 / 10,000 in a 40 m x 40 m square, none within
-2.5 m of the robot), BARN-like limits (2 m/s), a straight 20 m path; best of 30 steps after a
-warm-up, for the circle and the rectangle footprint. ``--threads`` sets numba's thread count
-(default: all cores). MPPI's breakdown (compiled rollout + clearance pass vs critics) is
-printed for 1,000 obstacles.
+30 steps, dt 0.1 s; serial, and with ``parallel=True``) and the DWA objectives (the BARN
+window: v resolution 0.1 m/s, yaw-rate resolution 5 deg/s, 30 steps) on the same random point
+obstacles (100 / 1,000 / 10,000 in a 40 m x 40 m square, none within 2.5 m of the robot),
+BARN-like limits (2 m/s), a straight 20 m path; best of 30 steps after a warm-up, for the
+circle and the rectangle footprint. ``--threads`` sets numba's thread count (default: all
+cores). The compiled rollout + clearance pass alone is printed for 1,000 obstacles.
 """
 
 from __future__ import annotations

@@ -120,10 +120,11 @@ class ObstacleCritic(MPPICritic):
     The mean repulsion ``max(0, 1 - clearance / repulsion_distance)`` over the poses, plus
     ``collision_cost * ((T - hit) / T)^2`` for a rollout whose footprint comes within the safety
     margin at step ``hit`` (exact for circle and rectangle, see :mod:`mppi_rollout`): the sooner
-    the collision, the dearer; one at the horizon's end costs next to nothing. A collision in the first step is ``inf``. A later one is finite
-    on purpose: the controller replans every step and executes a first step only if braking
-    from it stays clear, so a sample that is fast now and would have to turn or brake later
-    is not thrown away (otherwise only crawling samples survive a cluttered horizon).
+    the collision, the dearer; one at the horizon's end costs next to nothing. A collision in
+    the first step is ``inf``. A later one is finite on purpose: the controller replans every
+    step and executes a first step only if braking from it stays clear, so a sample that is
+    fast now and would have to turn or brake later is not thrown away (otherwise only crawling
+    samples survive a cluttered horizon).
     """
 
     name = "obstacle"

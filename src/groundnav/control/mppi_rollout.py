@@ -2,8 +2,8 @@
 every pose its exact footprint clearance from a spatial hash of the obstacles.
 
 One pass per sample (optionally split over numba's threads; each sample writes only its own
-rows, so the result does not depend on the thread count): the sequence is clipped step by step to the
-speed, yaw-rate and acceleration limits (from the current twist), integrated with the
+rows, so the result does not depend on the thread count): the sequence is clipped step by step
+to the speed, yaw-rate and acceleration limits (from the current twist), integrated with the
 ``robot.py`` Euler model (yaw first, then straight along the new heading), and each pose's
 clearance to the obstacle discs is computed exactly for a circle or a rectangle, up to a cutoff
 (beyond it the clearance is reported as the cutoff).
