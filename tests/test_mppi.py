@@ -97,7 +97,8 @@ def test_path_follow_distance_to_the_lookahead_point():
     traj = np.zeros((2, 2, 3))
     traj[0, -1, :2] = (3.0, 4.0)
     out = scored(PathFollowCritic(lookahead=3.0, goal_threshold=1.0), traj)
-    assert out.tolist() == pytest.approx([4.0, 3.0])  # target (3, 0) on the x-axis path
+    # target (3, 0) on the x-axis path: poses (0, 0), (3, 4) -> (3 + 4) / 2; (0, 0) twice -> 3
+    assert out.tolist() == pytest.approx([3.5, 3.0])
     near = scored(PathFollowCritic(lookahead=3.0, goal_threshold=1.0), traj, goal=(0.5, 0.0))
     assert near.tolist() == [0.0, 0.0]
 

@@ -196,11 +196,13 @@ def local_path(path: np.ndarray, length: float, segments: int = 0) -> np.ndarray
 
 
 class PathFollowCritic(MPPICritic):
-    """Distance (m) from the rollout's final pose to the path point ``lookahead`` m ahead of the
-    robot along the path (Nav2's PathFollowCritic pulls towards a point beyond the furthest
-    reached one). With ``lookahead`` = max_speed x horizon the fastest progress along the path
-    scores best: this is what drives MPPI at the robot's real speed. Off within
-    ``goal_threshold`` of the goal, where the goal critics take over."""
+    """Mean distance (m) from the predicted poses to the path point ``lookahead`` m ahead of
+    the robot along the path (Nav2's PathFollowCritic pulls the final pose towards a point
+    beyond the furthest reached one; the mean over all poses also rewards getting there sooner,
+    so a plan that always "starts next step" loses to one that starts now). With
+    ``lookahead`` = max_speed x horizon the fastest progress along the path scores best: this
+    is what drives MPPI at the robot's real speed. Off within ``goal_threshold`` of the goal,
+    where the goal critics take over."""
 
     name = "path_follow"
 
@@ -218,8 +220,8 @@ class PathFollowCritic(MPPICritic):
     def score(self, trajectories: np.ndarray) -> np.ndarray:
         if self.ctx.goal_distance <= self.goal_threshold:
             return np.zeros(len(trajectories))
-        end = trajectories[:, -1, :2]
-        return np.hypot(end[:, 0] - self.target[0], end[:, 1] - self.target[1])
+        xy = trajectories[:, :, :2]
+        return np.hypot(xy[:, :, 0] - self.target[0], xy[:, :, 1] - self.target[1]).mean(axis=1)
 
 
 class PathAlignCritic(MPPICritic):
