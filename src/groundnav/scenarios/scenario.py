@@ -224,7 +224,8 @@ class GlobalPlannerSpec(BaseModel):
 
 
 class LocalPlannerSpec(BaseModel):
-    """DWA settings. ``params`` passes further DWAConfig fields (validated by DWAConfig).
+    """Local planner settings. ``params`` passes further settings of the chosen controller
+    (DWAConfig fields for ``dwa``, MPPIConfig fields for ``mppi``; validated by that config).
 
     Ranges: ``v_resolution`` 1e-6 .. 100 m/s; ``yaw_rate_resolution_deg`` 1e-6 .. 3600 deg/s;
     ``dt`` 1e-4 .. 10 s; ``predict_time`` up to 60 s; gains 0 .. 1e6; numbers in ``params``
