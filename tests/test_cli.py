@@ -497,3 +497,15 @@ def test_sweep_all_controllers_runs_each_controller_and_objective(tmp_path) -> N
     bad = _Runner().invoke(_app, ["sweep", "dwa-field", "--all-controllers", "--param", "x.y",
                                   "--values", "1"])
     assert bad.exit_code == 2 and "--all-controllers" in bad.output
+def test_bench_barn_controller_option(shared_data, tmp_path: Path) -> None:
+    r = invoke("bench", "barn", "--controller", "nope", "--out", str(tmp_path / "x"))
+    assert r.exit_code == 2
+    from groundnav.registry import CONTROLLERS
+
+    want = f"--controller must be one of {CONTROLLERS.names()}, got 'nope'"
+    assert want in one_error_line(r)
+    out = tmp_path / "barn"
+    r = invoke("bench", "barn", "--controller", "mppi", "--worlds", "0:1", "--workers", "1",
+               "--data", str(shared_data / "barn"), "--out", str(out))
+    assert r.exit_code == 0, r.output
+    assert "BARN (circle, mppi): 1/1 reached (100.0 %), 0 collisions" in r.stdout

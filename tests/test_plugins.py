@@ -66,7 +66,7 @@ def test_registered_controller_is_chosen_by_the_scenario(example: dict) -> None:
             register_controller("pursuit-test", example["pursuit"])
     finally:
         CONTROLLERS.unregister("pursuit-test")
-    with pytest.raises(ConfigError, match=r"local_planner.type.*one of \['dwa', 'rpp'\]"):
+    with pytest.raises(ConfigError, match=r"local_planner.type.*one of \['dwa', 'mppi', 'rpp'\]"):
         gn.get_scenario("subgoal-12x12").with_overrides({"local_planner.type": "pursuit-test"})
 
 
@@ -143,4 +143,4 @@ def test_entry_point_controller_runs_from_the_cli(tmp_path: Path) -> None:
         capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300,
     )
     assert bad.returncode == 2
-    assert "'dwa', 'pursuit'" in bad.stderr and "Traceback" not in bad.stderr
+    assert "'pursuit'" in bad.stderr and "'dwa'" in bad.stderr and "Traceback" not in bad.stderr

@@ -165,7 +165,11 @@ PLANNERS = Registry(
 CONTROLLERS = Registry(
     "local_planner.type",
     "groundnav.controllers",
-    {"dwa": "groundnav.control.dwa:from_scenario", "rpp": "groundnav.control.rpp:from_scenario"},
+    {
+        "dwa": "groundnav.control.dwa:from_scenario",
+        "mppi": "groundnav.control.mppi:from_scenario",
+        "rpp": "groundnav.control.rpp:from_scenario",
+    },
 )
 
 #: DWA objectives: ``factory(config) -> Preset or list of critics`` (critics with gains).
