@@ -122,8 +122,12 @@ def barn_scenario(
     robot: str = "circle",
     sensor_range: float = 5.0,
     objective: str = BARN_DEFAULTS["objective"],
+    controller: str = "dwa",
 ) -> Any:
-    """The BARN task for one world as a Scenario (every cylinder unknown to the planner)."""
+    """The BARN task for one world as a Scenario (every cylinder unknown to the planner).
+
+    ``controller`` is the local planner type; DWA gets ``brake_check`` in its params, every
+    controller the ``safety_margin``."""
     import numpy as np
 
     from groundnav.scenarios.scenario import validate_dict
@@ -137,6 +141,9 @@ def barn_scenario(
     hi = np.round(allp.max(axis=0) + margin, 3)
     shape = ({"shape": "circle", "radius": 0.25} if robot == "circle"
              else {"shape": "rectangle", "length": 0.51, "width": 0.43, "radius": 0.215})
+    params: dict[str, Any] = {"safety_margin": BARN_DEFAULTS["safety_margin"]}
+    if controller == "dwa":
+        params["brake_check"] = BARN_DEFAULTS["brake_check"]
     data = {
         "name": f"barn-{world}",
         "description": f"BARN world {world} (Perille et al., SSRR 2020); cylinders unknown.",
@@ -151,13 +158,12 @@ def barn_scenario(
                   "max_delta_yaw_rate_deg": BARN_DEFAULTS["max_delta_yaw_rate_deg"]},
         "global_planner": {"type": "astar", "weight": 1.0,
                            "inflation_margin": BARN_DEFAULTS["inflation_margin"]},
-        "local_planner": {"type": "dwa", "objective": objective, "v_resolution": 0.1,
+        "local_planner": {"type": controller, "objective": objective, "v_resolution": 0.1,
                           "yaw_rate_resolution_deg": 5.0, "dt": 0.1,
                           "predict_time": BARN_DEFAULTS["predict_time"],
                           "to_goal_cost_gain": 0.15, "speed_cost_gain": 1.0,
                           "obstacle_cost_gain": BARN_DEFAULTS["obstacle_cost_gain"],
-                          "params": {"safety_margin": BARN_DEFAULTS["safety_margin"],
-                                     "brake_check": BARN_DEFAULTS["brake_check"]}},
+                          "params": params},
         "navigation": {"follow_global": True, "subgoal_mode": "lookahead",
                        "lookahead": BARN_DEFAULTS["lookahead"],
                        "subgoal_tolerance": 0.5, "goal_tolerance": 1.0, "max_time": 100.0,
@@ -318,7 +324,10 @@ def bench_barn(
         note(f"note: {word} {int_list(absent)} {verb} not in the data ({held})")
     over = dict(overrides or {})
     run_fn = run_fn or execution.DEFAULT_RUN_FN
-    scenarios = {w: barn_scenario(w, cylinders[w], robot, sensor_range, objective) for w in ids}
+    # the controller is part of the task (its own params), not an override of DWA's
+    controller = str(over.pop("local_planner.type", "dwa"))
+    scenarios = {w: barn_scenario(w, cylinders[w], robot, sensor_range, objective, controller)
+                 for w in ids}
     if over:  # the same overrides go to every world: refuse bad ones before any run
         from groundnav.scenarios.scenario import normalise_override
 
