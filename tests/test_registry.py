@@ -13,10 +13,12 @@ from groundnav.registry import CONTROLLERS, OBJECTIVES, PLANNERS, RECOVERIES, Re
 
 
 def test_builtin_names() -> None:
-    from groundnav.planning import GRID_PLANNERS
+    from groundnav.planning import ANY_ANGLE_PLANNERS, GRID_PLANNERS
 
-    assert PLANNERS.names() == ["astar", "dijkstra"] == list(PLANNERS.builtins)
-    assert sorted(GRID_PLANNERS) == list(PLANNERS.builtins)  # plan(planner=...) knows them all
+    names = ["astar", "dijkstra", "lazy-theta*", "theta*"]
+    assert PLANNERS.names() == names == list(PLANNERS.builtins)
+    # plan(planner=...) knows them all
+    assert sorted(GRID_PLANNERS | ANY_ANGLE_PLANNERS) == list(PLANNERS.builtins)
     assert CONTROLLERS.names() == ["dwa"]
     assert OBJECTIVES.names() == ["fox1997", "pythonrobotics", "ros"]
     assert set(RECOVERIES.names()) >= {"replan", "rotate", "back_up", "skip_subgoal", "wait",

@@ -156,6 +156,8 @@ PLANNERS = Registry(
     {
         "astar": "groundnav.planning.factories:astar",
         "dijkstra": "groundnav.planning.factories:dijkstra",
+        "lazy-theta*": "groundnav.planning.factories:lazy_theta_star",
+        "theta*": "groundnav.planning.factories:theta_star",
     },
 )
 

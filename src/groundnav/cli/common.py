@@ -268,8 +268,16 @@ def check_mp4() -> None:
 
 # --------------------------------------------------------------------------- planner specs
 #: The global planners a spec may name.
-PLANNER_NAMES = tuple(reversed(PLANNERS.builtins))  # ("dijkstra", "astar"): the grid planners
-_SPEC = re.compile(rf"^({'|'.join(PLANNER_NAMES)})(?::([^:]+))?$")
+PLANNER_NAMES = tuple(sorted(PLANNERS.builtins, key=lambda n: (n != "dijkstra", n)))
+# escaped (names such as "lazy-theta*" hold regex characters), longest first
+_SPEC = re.compile(
+    rf"^({'|'.join(re.escape(n) for n in sorted(PLANNER_NAMES, key=len, reverse=True))})"
+    r"(?::([^:]+))?$"
+)
+
+
+#: The planners a spec names without a weight.
+_NO_WEIGHT = ("dijkstra", "theta*", "lazy-theta*")
 
 
 def is_planner_spec(text: str) -> bool:
@@ -278,18 +286,20 @@ def is_planner_spec(text: str) -> bool:
 
 
 def parse_planner_spec(text: str) -> tuple[str, float]:
-    """``dijkstra`` | ``astar`` | ``astar:W`` -> (planner, weight)."""
+    """``dijkstra`` | ``astar`` | ``astar:W`` | ``theta*`` | ``lazy-theta*`` -> (planner,
+    weight); the weight of Dijkstra is 0, of the any-angle planners 1 (they take none)."""
     m = _SPEC.match(text.strip().lower())
     if not m:
         raise ConfigError(
-            f"planner spec {text!r} is not valid; use dijkstra, astar or astar:WEIGHT "
-            "(e.g. astar:3)"
+            f"planner spec {text!r} is not valid; use {', '.join(_NO_WEIGHT)}, astar or "
+            "astar:WEIGHT (e.g. astar:3)"
         )
     name, w = m.group(1), m.group(2)
-    if name == "dijkstra":
+    if name in _NO_WEIGHT:
         if w is not None:
-            raise ConfigError(f"dijkstra takes no weight (it is weight 0), got {text!r}")
-        return name, 0.0
+            what = "it is weight 0" if name == "dijkstra" else "any-angle, weight 1"
+            raise ConfigError(f"{name} takes no weight ({what}), got {text!r}")
+        return name, 0.0 if name == "dijkstra" else 1.0
     try:
         weight = 1.0 if w is None else float(w)
     except ValueError:
@@ -303,6 +313,9 @@ def check_planner(planner: str, weight: float) -> None:
     """Refuse a ``--planner`` name that is not a planner, or Dijkstra with a weight."""
     if planner not in PLANNER_NAMES:
         raise ConfigError(f"--planner must be {' or '.join(PLANNER_NAMES)}, got {planner!r}")
+    if planner in _NO_WEIGHT and planner != "dijkstra" and weight != 1:
+        raise ConfigError(f"{planner} is any-angle with no heuristic weight, got --weight "
+                          f"{weight:g}; use --planner astar --weight W")
     if planner == "dijkstra" and weight != 0:
         raise ConfigError(
             f"dijkstra has no heuristic weight (it is weight 0), got --weight {weight:g}; "

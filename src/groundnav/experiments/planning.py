@@ -105,12 +105,13 @@ def warm_up() -> None:
     if not _warm:
         tiny = OccupancyGrid.from_ascii("....\n.#..\n....")
         plan(tiny, (0.5, 0.5), (3.5, 2.5), robot_radius=0.5)
+        plan(tiny, (0.5, 0.5), (3.2, 2.5), planner="theta*")  # the any-angle kernels
         _warm = True
 
 
 def label(planner: str, weight: float) -> str:
-    """``dijkstra`` or ``astar w=W``."""
-    return "dijkstra" if planner == "dijkstra" else f"astar w={weight:g}"
+    """``astar w=W`` for A*, the planner's own name for the others (they take no weight)."""
+    return f"astar w={weight:g}" if planner == "astar" else planner
 
 
 def compare_planners(

@@ -7,7 +7,8 @@ but inside the inflation zone leaves (reaches) it by the cheapest way whose step
 each go strictly farther from (closer to) obstacles; ``Path.notes`` records it.
 
 Scenarios name their planner through the registry: ``make_planner(name, scenario)`` builds a
-registered one (``"astar"``, ``"dijkstra"``, anything added with :func:`register_planner` or an
+registered one (``"astar"``, ``"dijkstra"``, the any-angle ``"theta*"`` and ``"lazy-theta*"``
+(:mod:`groundnav.planning.anyangle`), anything added with :func:`register_planner` or an
 installed ``groundnav.planners`` entry point).
 """
 
@@ -18,17 +19,21 @@ from typing import Any, Protocol, runtime_checkable
 
 from groundnav.errors import ConfigError
 from groundnav.grid import OccupancyGrid
+from groundnav.planning.anyangle import LazyThetaStar, ThetaStar
 from groundnav.planning.path import Path
 from groundnav.planning.planners import AStar, Dijkstra
 from groundnav.registry import PLANNERS
 
 __all__ = [
+    "ANY_ANGLE_PLANNERS",
     "GRID_PLANNERS",
     "PLANNERS",
     "AStar",
     "Dijkstra",
     "GlobalPlanner",
+    "LazyThetaStar",
     "Path",
+    "ThetaStar",
     "grid_planner",
     "make_planner",
     "plan",
@@ -51,8 +56,11 @@ class GlobalPlanner(Protocol):
         ...
 
 
-#: The grid planners ``plan(..., planner=NAME)`` configures from keyword options.
+#: The (optimal, grid-path) planners ``plan(..., planner=NAME)`` configures from keyword options.
 GRID_PLANNERS: dict[str, type[AStar] | type[Dijkstra]] = {"astar": AStar, "dijkstra": Dijkstra}
+#: The any-angle planners ``plan(..., planner=NAME)`` also knows (robot_radius their only option).
+ANY_ANGLE_PLANNERS: dict[str, type[ThetaStar]] = {"lazy-theta*": LazyThetaStar,
+                                                  "theta*": ThetaStar}
 
 
 def register_planner(name: str, factory: Callable[..., GlobalPlanner], *,
@@ -114,13 +122,15 @@ def grid_planner(
     robot_radius: float = 0.0,
     connectivity: int = 8,
     corner_cutting: bool = False,
-) -> AStar | Dijkstra:
-    """Grid planner instance from keyword options; ``weight`` is ignored by ``"dijkstra"``.
+) -> AStar | Dijkstra | ThetaStar:
+    """Grid planner instance from keyword options; ``weight`` is ignored by ``"dijkstra"`` and
+    the any-angle planners, which search the 8-connected grid without corner cutting only.
 
     Parameters
     ----------
     planner : str
-        ``"astar"`` or ``"dijkstra"`` (the keys of ``GRID_PLANNERS``).
+        ``"astar"``, ``"dijkstra"``, ``"theta*"`` or ``"lazy-theta*"`` (the keys of
+        ``GRID_PLANNERS`` and ``ANY_ANGLE_PLANNERS``).
     weight : float
         A* heuristic weight, finite and >= 0.
     robot_radius : float
@@ -132,12 +142,13 @@ def grid_planner(
 
     Returns
     -------
-    AStar or Dijkstra
+    AStar, Dijkstra, ThetaStar or LazyThetaStar
 
     Raises
     ------
     ConfigError
-        If ``planner`` is unknown or an option is invalid.
+        If ``planner`` is unknown or an option is invalid (for an any-angle planner:
+        ``connectivity`` other than 8 or ``corner_cutting``).
 
     Examples
     --------
@@ -146,11 +157,20 @@ def grid_planner(
     >>> grid_planner("rrt")
     Traceback (most recent call last):
     ...
-    groundnav.errors.ConfigError: planner must be one of ['astar', 'dijkstra'], got 'rrt'
+    groundnav.errors.ConfigError: planner must be one of ['astar', 'dijkstra', 'lazy-theta*', \
+'theta*'], got 'rrt'
     """
-    cls = GRID_PLANNERS.get(planner) if isinstance(planner, str) else None
+    known = GRID_PLANNERS | ANY_ANGLE_PLANNERS
+    cls = known.get(planner) if isinstance(planner, str) else None
     if cls is None:
-        raise ConfigError(f"planner must be one of {sorted(GRID_PLANNERS)}, got {planner!r}")
+        raise ConfigError(f"planner must be one of {sorted(known)}, got {planner!r}")
+    if issubclass(cls, ThetaStar):
+        if connectivity != 8 or corner_cutting:
+            raise ConfigError(
+                f"{planner} searches the 8-connected grid without corner cutting, got "
+                f"connectivity={connectivity!r}, corner_cutting={corner_cutting!r}"
+            )
+        return cls(robot_radius=robot_radius)
     kwargs: dict[str, Any] = {
         "robot_radius": robot_radius,
         "connectivity": connectivity,

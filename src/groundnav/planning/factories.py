@@ -18,6 +18,7 @@ from typing import Any
 
 from groundnav.errors import GoalOccupied, NoPathFound, StartOccupied
 from groundnav.grid import OccupancyGrid
+from groundnav.planning.anyangle import LazyThetaStar, ThetaStar
 from groundnav.planning.path import Path
 from groundnav.planning.planners import AStar, Dijkstra
 from groundnav.scenarios.scenario import Scenario
@@ -43,7 +44,7 @@ class PreferClearance:
 
     Parameters
     ----------
-    planner : AStar or Dijkstra
+    planner : AStar, Dijkstra, ThetaStar or LazyThetaStar
         The grid planner at the robot's own radius.
     margin : float
         Extra inflation (m) preferred beyond ``planner.robot_radius``; >= 0.
@@ -52,13 +53,13 @@ class PreferClearance:
         resolution each), for maps whose obstacles are cells.
     """
 
-    planner: AStar | Dijkstra
+    planner: AStar | Dijkstra | ThetaStar
     margin: float
     cell_diagonals: float = 0.0
 
     @property
     def name(self) -> str:
-        """The wrapped planner's name (``"astar"`` or ``"dijkstra"``)."""
+        """The wrapped planner's name (``"astar"``, ``"dijkstra"``, ``"theta*"``, ...)."""
         return self.planner.name
 
     def plan(self, grid: OccupancyGrid, start: Any, goal: Any) -> Path:
@@ -96,7 +97,8 @@ class PreferClearance:
             return self.planner.plan(grid, start, goal)
 
 
-def _wrap(planner: AStar | Dijkstra, scenario: Scenario) -> AStar | Dijkstra | PreferClearance:
+def _wrap(planner: AStar | Dijkstra | ThetaStar,
+          scenario: Scenario) -> AStar | Dijkstra | ThetaStar | PreferClearance:
     margin = scenario.global_planner.inflation_margin
     cells = 1.0 if scenario.map.file is not None else 0.0
     return PreferClearance(planner, margin, cells) if margin > 0 or cells > 0 else planner
@@ -144,3 +146,30 @@ def dijkstra(scenario: Scenario) -> Dijkstra | PreferClearance:
     base = Dijkstra(robot_radius=planning_radius(scenario), connectivity=gp.connectivity,
                     corner_cutting=gp.corner_cutting)
     return _wrap(base, scenario)
+
+
+def theta_star(scenario: Scenario) -> ThetaStar | PreferClearance:
+    """Theta* (any-angle) on the grid inflated by :func:`planning_radius`.
+
+    ``connectivity`` and ``corner_cutting`` do not apply: it searches the 8-connected grid and
+    its line of sight never cuts a corner.
+
+    Examples
+    --------
+    >>> from groundnav.scenarios.scenario import get_scenario
+    >>> theta_star(get_scenario("subgoal-12x12"))
+    ThetaStar(robot_radius=0.5)
+    """
+    return _wrap(ThetaStar(robot_radius=planning_radius(scenario)), scenario)
+
+
+def lazy_theta_star(scenario: Scenario) -> LazyThetaStar | PreferClearance:
+    """Lazy Theta* (any-angle, one line-of-sight test per expansion); see :func:`theta_star`.
+
+    Examples
+    --------
+    >>> from groundnav.scenarios.scenario import get_scenario
+    >>> lazy_theta_star(get_scenario("subgoal-12x12"))
+    LazyThetaStar(robot_radius=0.5)
+    """
+    return _wrap(LazyThetaStar(robot_radius=planning_radius(scenario)), scenario)
