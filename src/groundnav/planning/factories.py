@@ -7,7 +7,9 @@ from ``global_planner`` and inflate by the robot's inscribed radius plus the obs
 ``global_planner.inflation_margin`` wraps the planner in :class:`PreferClearance`, and so does a
 map file: its obstacles are whole cells, which the inflation (between cell centres) undercuts by
 up to a cell diagonal, so the planner prefers one cell diagonal more (the margin the
-controllers' conservative cell clearance needs to accept the path).
+controllers' conservative cell clearance needs to accept the path). ``global_planner.smooth``
+wraps the result in :class:`~groundnav.planning.smoothing.Smoothed` (clearance: the planning
+radius plus the margin).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from groundnav.grid import OccupancyGrid
 from groundnav.planning.anyangle import LazyThetaStar, ThetaStar
 from groundnav.planning.path import Path
 from groundnav.planning.planners import AStar, Dijkstra
+from groundnav.planning.smoothing import Smoothed
 from groundnav.scenarios.scenario import Scenario
 
 
@@ -97,14 +100,17 @@ class PreferClearance:
             return self.planner.plan(grid, start, goal)
 
 
-def _wrap(planner: AStar | Dijkstra | ThetaStar,
-          scenario: Scenario) -> AStar | Dijkstra | ThetaStar | PreferClearance:
+def _wrap(planner: AStar | Dijkstra | ThetaStar, scenario: Scenario) -> Any:
+    """The planner with the scenario's preferred margin and, with ``smooth``, the smoother."""
     margin = scenario.global_planner.inflation_margin
     cells = 1.0 if scenario.map.file is not None else 0.0
-    return PreferClearance(planner, margin, cells) if margin > 0 or cells > 0 else planner
+    wrapped = PreferClearance(planner, margin, cells) if margin > 0 or cells > 0 else planner
+    if scenario.global_planner.smooth:
+        return Smoothed(wrapped, clearance=planning_radius(scenario) + margin)
+    return wrapped
 
 
-def astar(scenario: Scenario) -> AStar | PreferClearance:
+def astar(scenario: Scenario) -> AStar | PreferClearance | Smoothed:
     """(Weighted) A* with ``global_planner.weight``, ``connectivity`` and ``corner_cutting``.
 
     Parameters
@@ -114,8 +120,9 @@ def astar(scenario: Scenario) -> AStar | PreferClearance:
 
     Returns
     -------
-    AStar or PreferClearance
-        Wrapped when the scenario asks for an inflation margin or uses a map file.
+    AStar, PreferClearance or Smoothed
+        Wrapped when the scenario asks for an inflation margin or uses a map file, and in
+        :class:`Smoothed` with ``global_planner.smooth``.
 
     Examples
     --------
@@ -129,7 +136,7 @@ def astar(scenario: Scenario) -> AStar | PreferClearance:
     return _wrap(base, scenario)
 
 
-def dijkstra(scenario: Scenario) -> Dijkstra | PreferClearance:
+def dijkstra(scenario: Scenario) -> Dijkstra | PreferClearance | Smoothed:
     """Dijkstra with ``global_planner.connectivity`` and ``corner_cutting``.
 
     Parameters
@@ -139,8 +146,8 @@ def dijkstra(scenario: Scenario) -> Dijkstra | PreferClearance:
 
     Returns
     -------
-    Dijkstra or PreferClearance
-        Wrapped when the scenario asks for an inflation margin or uses a map file.
+    Dijkstra, PreferClearance or Smoothed
+        Wrapped as for :func:`astar`.
     """
     gp = scenario.global_planner
     base = Dijkstra(robot_radius=planning_radius(scenario), connectivity=gp.connectivity,
@@ -148,7 +155,7 @@ def dijkstra(scenario: Scenario) -> Dijkstra | PreferClearance:
     return _wrap(base, scenario)
 
 
-def theta_star(scenario: Scenario) -> ThetaStar | PreferClearance:
+def theta_star(scenario: Scenario) -> ThetaStar | PreferClearance | Smoothed:
     """Theta* (any-angle) on the grid inflated by :func:`planning_radius`.
 
     ``connectivity`` and ``corner_cutting`` do not apply: it searches the 8-connected grid and
@@ -163,7 +170,7 @@ def theta_star(scenario: Scenario) -> ThetaStar | PreferClearance:
     return _wrap(ThetaStar(robot_radius=planning_radius(scenario)), scenario)
 
 
-def lazy_theta_star(scenario: Scenario) -> LazyThetaStar | PreferClearance:
+def lazy_theta_star(scenario: Scenario) -> LazyThetaStar | PreferClearance | Smoothed:
     """Lazy Theta* (any-angle, one line-of-sight test per expansion); see :func:`theta_star`.
 
     Examples

@@ -14,11 +14,13 @@ class Path:
     ``points`` (N, 2) in metres from the start to the goal: the exact start, the centres of the
     intermediate cells, the exact goal. ``cells`` (N, 2) int (row, col) of each point's cell;
     consecutive cells are grid neighbours. ``cost`` is the grid path length in metres (straight
-    step = resolution, diagonal = resolution*sqrt(2)). ``expanded`` counts nodes taken off the
-    open list; ``explored`` (E, 2) lists their cells in expansion order, for plots (with a start
-    or goal inside the inflation zone the nodes are (cell, phase) pairs, so a zone cell may be
-    listed twice). ``notes`` says what the planner had to do beyond the plain search (e.g.
-    leaving an inflation zone).
+    step = resolution, diagonal = resolution*sqrt(2)). Any-angle planners (``theta*``,
+    ``lazy-theta*``) and the smoother return only the vertices: ``cells`` are then the
+    vertices' cells (not neighbours) and ``cost`` the Euclidean length of ``points``.
+    ``expanded`` counts nodes taken off the open list; ``explored`` (E, 2) lists their cells in
+    expansion order, for plots (with a start or goal inside the inflation zone the nodes are
+    (cell, phase) pairs, so a zone cell may be listed twice). ``notes`` says what the planner
+    had to do beyond the plain search (e.g. leaving an inflation zone).
 
     Examples
     --------

@@ -201,7 +201,9 @@ class GlobalPlannerSpec(BaseModel):
     ``inflation_margin`` (m) is extra clearance the planner prefers beyond the footprint: paths
     are planned on the grid inflated by footprint + margin, falling back to the footprint alone
     when that leaves no path (a gap narrower than the margin is still usable). ``weight`` is at
-    most 100, ``inflation_margin`` at most 100 m.
+    most 100, ``inflation_margin`` at most 100 m. ``smooth`` shortcuts and smooths the planned
+    path keeping the planning radius plus ``inflation_margin`` from the obstacle cells
+    (:mod:`groundnav.planning.smoothing`); off by default.
     """
 
     model_config = _STRICT
@@ -211,6 +213,7 @@ class GlobalPlannerSpec(BaseModel):
     connectivity: Literal[4, 8] = 8
     corner_cutting: bool = False
     inflation_margin: float = Field(0.0, ge=0, le=MAX_SIZE, description="m, up to 100")
+    smooth: bool = False
 
     @field_validator("weight")
     @classmethod
