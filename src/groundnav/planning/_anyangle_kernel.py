@@ -19,6 +19,7 @@ Compiled with numba ``@njit(cache=True)``.
 from __future__ import annotations
 
 import math
+import threading
 
 import numpy as np
 from numba import njit
@@ -150,23 +151,49 @@ def _step_ok(blocked, r, c, k):  # pragma: no cover - compiled
     return True
 
 
+class Workspace:
+    """Work arrays of one grid size, reused between queries (one per thread, see
+    :func:`workspace`): allocating and clearing them per query would cost O(cells), which
+    dominates short queries on big maps. ``pos`` is all -1 between queries (each query resets
+    the cells it touched)."""
+
+    def __init__(self, n: int) -> None:
+        self.n = n
+        self.g = np.empty(n)
+        self.parent = np.empty(n, dtype=np.int64)
+        self.pos = np.full(n, -1, dtype=np.int64)
+        self.heap_node = np.empty(n, dtype=np.int64)
+        self.heap_key = np.empty(n)
+        self.order = np.empty(n, dtype=np.int64)
+
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """The arrays in the order :func:`theta_star` takes them."""
+        return self.g, self.parent, self.pos, self.heap_node, self.heap_key, self.order
+
+
+_local = threading.local()
+
+
+def workspace(n: int) -> Workspace:
+    """This thread's workspace for grids of ``n`` cells (the last size used is kept)."""
+    ws = getattr(_local, "ws", None)
+    if ws is None or ws.n != n:
+        ws = _local.ws = Workspace(n)
+    return ws
+
+
 @njit(cache=True, nogil=True)
-def theta_star(blocked, start, goal, lazy):  # pragma: no cover - compiled
+def theta_star(blocked, start, goal, lazy, g, parent, pos, heap_node, heap_key,
+               order):  # pragma: no cover - compiled
     """(Lazy) Theta* from flat cell ``start`` to ``goal`` on the free cells of ``blocked``.
 
+    The work arrays come from a :class:`Workspace` (``pos`` all -1 on entry and on return).
     Returns ``(found, vertices, expanded, order)``: the path's vertex cells (flat, start first),
     the number of nodes expanded and the flat cells in expansion order. Edge costs are Euclidean
     distances between cell centres in cell units; the heuristic is the Euclidean distance to the
     goal's centre (admissible and consistent for any-angle paths).
     """
     rows, cols = blocked.shape
-    n = rows * cols
-    g = np.empty(n)
-    parent = np.empty(n, dtype=np.int64)
-    pos = np.full(n, -1, dtype=np.int64)  # -1 unseen, -2 closed, >= 0 heap slot
-    heap_node = np.empty(n, dtype=np.int64)
-    heap_key = np.empty(n)
-    order = np.empty(n, dtype=np.int64)
     gr = goal // cols
     gc = goal - gr * cols
     g[start] = 0.0
@@ -223,6 +250,10 @@ def theta_star(blocked, start, goal, lazy):  # pragma: no cover - compiled
                     slot = size
                     size += 1
                 _sift_up(heap_node, heap_key, pos, slot, t, key)
+    for i in range(expanded):  # -1 unseen, -2 closed, >= 0 heap slot: reset what was touched
+        pos[order[i]] = -1
+    for i in range(size):
+        pos[heap_node[i]] = -1
     if not found:
         return False, np.empty(0, dtype=np.int64), expanded, order[:expanded].copy()
     count = 1

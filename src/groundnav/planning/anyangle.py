@@ -37,7 +37,7 @@ import numpy as np
 
 from groundnav.errors import NoPathFound
 from groundnav.grid import OccupancyGrid
-from groundnav.planning._anyangle_kernel import line_of_sight, theta_star
+from groundnav.planning._anyangle_kernel import line_of_sight, theta_star, workspace
 from groundnav.planning.path import Path
 from groundnav.planning.planners import AStar, _cell_arg, _world_point, check_radius
 
@@ -137,7 +137,8 @@ class ThetaStar:
         if blocked[s] or blocked[t]:
             return self._through_zone(grid, blocked, astar(), sxy, gxy)
         found, verts, expanded, order = theta_star(
-            blocked.view(np.uint8), s[0] * cols + s[1], t[0] * cols + t[1], self.lazy)
+            blocked.view(np.uint8), s[0] * cols + s[1], t[0] * cols + t[1], self.lazy,
+            *workspace(rows * cols).arrays())
         if not found:
             astar()  # raises NoPathFound with A*'s message (same 8-connected graph)
             raise NoPathFound(f"{self.name} found no path from {sxy} to {gxy}")
@@ -157,7 +158,8 @@ class ThetaStar:
         cols = grid.cols
         a, b = cells[i], cells[j]
         found, verts, expanded, order = theta_star(
-            blocked.view(np.uint8), int(a[0] * cols + a[1]), int(b[0] * cols + b[1]), self.lazy)
+            blocked.view(np.uint8), int(a[0] * cols + a[1]), int(b[0] * cols + b[1]), self.lazy,
+            *workspace(blocked.size).arrays())
         if not found:  # pragma: no cover - A* connected them on the same graph
             raise NoPathFound(f"{self.name} found no path between free cells {a} and {b}")
         mid = _flat_cells(verts, cols)
