@@ -305,3 +305,42 @@ def test_movingai_dao_paths_are_free_and_shorter(shared_data) -> None:
                 ratios.append(path.cost / max(ref.cost, 1e-12))
     assert len(ratios) >= 20
     assert np.mean(ratios) < 0.98
+
+
+# ------------------------------------------------------------------ command line and figure
+def test_cli_compare_with_any_angle_planners(tmp_path) -> None:
+    import json
+
+    from typer.testing import CliRunner
+
+    from groundnav.cli import app
+
+    runner = CliRunner()
+    out = tmp_path / "cmp.png"
+    r = runner.invoke(app, ["plan", "two-walls", "--compare", "dijkstra", "astar:1", "theta*",
+                            "lazy-theta*", "--plot", str(out)])
+    assert r.exit_code == 0, r.output
+    assert out.stat().st_size > 0
+    assert "lazy-theta*" in r.stdout and "theta*" in r.stdout
+    r = runner.invoke(app, ["plan", "two-walls", "--compare", "astar:1", "theta*", "--json"])
+    rows = {row["planner"]: row for row in json.loads(r.stdout)["planners"]}
+    assert rows["theta*"]["length"] < rows["astar w=1"]["length"]
+    assert rows["theta*"]["cost"] == pytest.approx(rows["theta*"]["length"], abs=1e-6)
+    r = runner.invoke(app, ["plan", "two-walls", "--compare", "theta*:2"])
+    assert r.exit_code != 0 and "takes no weight" in r.output
+    r = runner.invoke(app, ["plan", "two-walls", "--planner", "lazy-theta*", "--json"])
+    assert r.exit_code == 0 and json.loads(r.stdout)["planner"] == "lazy-theta*"
+
+
+def test_plot_compare_table() -> None:
+    from groundnav.experiments.planning import compare_planners, scenario_problem
+    from groundnav.viz.plot import plot_compare
+
+    res = compare_planners(scenario_problem(get_scenario("two-walls")),
+                           [("astar", 1.0), ("theta*", 1.0)])
+    fig = plot_compare(res.grid, res.paths, labels=res.labels, table=res.rows())
+    (table,) = [t for ax in fig.axes for t in ax.tables]
+    texts = {c.get_text().get_text() for c in table.get_celld().values()}
+    assert {"planner", "cost", "length", "expanded", "time_ms", "theta*", "astar w=1"} <= texts
+    with pytest.raises(ConfigError, match="table"):
+        plot_compare(res.grid, res.paths, table=res.rows()[:1])

@@ -42,7 +42,7 @@ def split_positionals(args: list[str]) -> tuple[str | None, list[str]]:
         else:
             raise ConfigError(
                 f"unexpected argument {a!r}: give one scenario and, with --compare, planner "
-                "specs (dijkstra, astar, astar:W)"
+                "specs (dijkstra, astar, astar:W, theta*, lazy-theta*)"
             )
     return scenario, specs
 
@@ -106,7 +106,7 @@ def plan(
         typer.Argument(
             metavar="[SCENARIO] [PLANNERS]...",
             help="Built-in scenario name or YAML file (default two-walls); with --compare, "
-            "planner specs such as dijkstra astar:1 astar:3.",
+            "planner specs such as dijkstra astar:1 astar:3 theta* lazy-theta*.",
             show_default=False,
         ),
     ] = None,
@@ -123,7 +123,9 @@ def plan(
         typer.Option(metavar="X Y", help="Extra obstacle point (repeatable).",
                      show_default=False),
     ] = None,
-    planner: Annotated[str, typer.Option(help="dijkstra or astar.")] = "",
+    planner: Annotated[
+        str, typer.Option(help="dijkstra, astar, theta* or lazy-theta* (any-angle).")
+    ] = "",
     weight: Annotated[
         float | None, typer.Option(help="A* heuristic weight (0 = Dijkstra).")
     ] = None,
@@ -150,7 +152,7 @@ def plan(
     ] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
 ) -> None:
-    """Plan a global path on a grid (Dijkstra, A*, weighted A*)."""
+    """Plan a global path on a grid (Dijkstra, A*, weighted A*, any-angle Theta*)."""
     check_outputs(plot, animate)
     check_input_path("--map", map_file)
     scenario_name, specs = split_positionals(list(args or []))
@@ -198,7 +200,7 @@ def plan(
         from groundnav.viz.plot import plot_compare, plot_search, save_figure
 
         fig = (plot_compare(result.grid, result.paths, labels=result.labels,
-                            inflated=result.robot_radius) if compare
+                            inflated=result.robot_radius, table=result.rows()) if compare
                else plot_search(result.grid, result.paths[0], inflated=result.robot_radius))
         save_figure(fig, plot)
         note(f"wrote {plot}", quiet)

@@ -115,6 +115,24 @@ def fit_to_content(fig: Figure, pad: float = 0.1, passes: int = 4) -> Figure:
     return fig
 
 
+def draw_table(ax: Axes, columns: Sequence[str], rows: Sequence[dict]) -> Any:
+    """A table of ``rows`` (dicts) under ``columns`` filling ``ax`` (axes hidden): numbers to 4
+    significant digits. Returns the matplotlib Table."""
+
+    def cell(v: Any) -> str:
+        if isinstance(v, float):
+            return f"{v:.4g}" if abs(v) < 1e4 else f"{v:.0f}"
+        return "" if v is None else str(v)
+
+    ax.set_axis_off()
+    table = ax.table(cellText=[[cell(r.get(c)) for c in columns] for r in rows],
+                     colLabels=list(columns), loc="center", cellLoc="center")
+    table.auto_set_font_size(False)
+    table.set_fontsize(LEGEND_FONTSIZE)
+    table.scale(1.0, 1.3)
+    return table
+
+
 def legend_outside(ax: Axes, handles: Sequence[Artist], **kw: Any) -> Legend:
     """An Axes legend just right of ``ax`` (outside the map, so it hides nothing); the
     constrained layout makes room for it."""

@@ -27,6 +27,7 @@ from groundnav.viz.figure import (
     Inflation,
     close_figure,
     draw_grid,
+    draw_table,
     draw_zone,
     figure_of,
     fit_to_content,
@@ -49,6 +50,9 @@ from groundnav.viz.runs import (
     run_bounds,
     run_title,
 )
+
+#: The columns of :func:`plot_compare`'s table.
+TABLE_COLUMNS = ("planner", "cost", "length", "expanded", "time_ms")
 
 
 def _cell_marker_size(ax: Axes, grid: OccupancyGrid) -> float:
@@ -195,11 +199,14 @@ def plot_compare(
     paths: Sequence[Path],
     labels: Sequence[str] | None = None,
     inflated: OccupancyGrid | float | None = None,
+    table: Sequence[dict] | None = None,
 ) -> Figure:
     """Several queries on one grid side by side, one panel per Path (e.g. Dijkstra vs A*).
 
     Each panel is a subfigure with its own legend below it (its explored count and path length);
-    what all panels share (start, goal, cell colours) is in one legend at the bottom.
+    what all panels share (start, goal, cell colours) is in one legend at the bottom. With
+    ``table`` (one dict per path, e.g. ``PlanResult.rows()``) a table of their planner, cost,
+    length, expanded and time_ms goes under the panels.
 
     Parameters
     ----------
@@ -211,6 +218,9 @@ def plot_compare(
         Panel titles, one per path; default :func:`search_title` of each.
     inflated : OccupancyGrid, float or None
         The inflated grid or its radius in m.
+    table : sequence of dict or None
+        Summary rows to tabulate (keys ``planner``, ``cost``, ``length``, ``expanded``,
+        ``time_ms``; missing ones stay blank).
 
     Returns
     -------
@@ -219,18 +229,26 @@ def plot_compare(
     Raises
     ------
     ConfigError
-        If ``paths`` is empty or ``labels`` has another length.
+        If ``paths`` is empty, or ``labels`` or ``table`` has another length.
     """
     paths = list(paths)
     if not paths:
         raise ConfigError("plot_compare needs at least one Path, got none")
     if labels is not None and len(labels) != len(paths):
         raise ConfigError(f"labels must have one entry per path ({len(paths)}), got {len(labels)}")
+    if table is not None and len(table) != len(paths):
+        raise ConfigError(f"table must have one row per path ({len(paths)}), got {len(table)}")
     infl = resolve_inflation(grid, inflated)
     x0, x1, y0, y1 = known_extent(grid)
     panel = 4.4
-    fig = new_figure(figsize=(panel * len(paths), (panel - 0.7) * (y1 - y0) / (x1 - x0) + 1.9))
-    subfigs = fig.subfigures(1, len(paths), squeeze=False)[0]
+    height = (panel - 0.7) * (y1 - y0) / (x1 - x0) + 1.9
+    extra = 0.0 if table is None else 0.35 * (len(paths) + 1) + 0.3
+    fig = new_figure(figsize=(panel * len(paths), height + extra))
+    top = fig
+    if table is not None:
+        top, bottom = fig.subfigures(2, 1, height_ratios=[height, extra])
+        draw_table(bottom.add_subplot(), TABLE_COLUMNS, table)
+    subfigs = top.subfigures(1, len(paths), squeeze=False)[0]
     first: Axes | None = None
     shared: list[Artist] = []
     for i, (sub, path) in enumerate(zip(subfigs, paths, strict=True)):
@@ -245,7 +263,7 @@ def plot_compare(
         own, shared = artists["handles"][:2], artists["handles"][2:]
         sub.legend(handles=own, loc="outside lower center", fontsize=LEGEND_FONTSIZE,
                    frameon=False)
-    fig.legend(handles=shared, loc="outside lower center", ncols=min(len(shared), 6),
+    top.legend(handles=shared, loc="outside lower center", ncols=min(len(shared), 6),
                fontsize=LEGEND_FONTSIZE, frameon=False)
     return fit_to_content(fig)
 
@@ -325,6 +343,7 @@ def plot_barn(totals: dict) -> Figure:
 __all__ = [
     "LEGEND_FONTSIZE",
     "OUTCOME_COLORS",
+    "TABLE_COLUMNS",
     "TITLE_FONTSIZE",
     "Inflation",
     "RunArtists",
@@ -332,6 +351,7 @@ __all__ = [
     "draw_grid",
     "draw_run",
     "draw_search",
+    "draw_table",
     "draw_zone",
     "fit_to_content",
     "footprint_polygon",
