@@ -14,6 +14,7 @@ from scipy.sparse.csgraph import dijkstra as cs_dijkstra
 
 from groundnav.errors import ConfigError, GoalOccupied, NoPathFound, OutOfBounds, StartOccupied
 from groundnav.grid import OccupancyGrid
+from groundnav.navigation.build import known_map
 from groundnav.planning import AStar, LazyThetaStar, ThetaStar, grid_planner, make_planner, plan
 from groundnav.scenarios import get_scenario
 
@@ -220,8 +221,6 @@ def test_length_against_the_euclidean_shortest_path() -> None:
 @pytest.mark.parametrize("cls", PLANNERS)
 def test_inflated_grid_and_exact_end_points(cls) -> None:
     sc = get_scenario("two-walls")
-    from groundnav.navigation.build import known_map
-
     grid, _, _ = known_map(sc)
     path = cls(robot_radius=1.0).plan(grid, sc.start[:2], sc.goal)
     assert path.points[0].tolist() == list(sc.start[:2])
@@ -344,3 +343,26 @@ def test_plot_compare_table() -> None:
     assert {"planner", "cost", "length", "expanded", "time_ms", "theta*", "astar w=1"} <= texts
     with pytest.raises(ConfigError, match="table"):
         plot_compare(res.grid, res.paths, table=res.rows()[:1])
+
+
+def test_bench_movingai_labels_and_ratios(shared_data) -> None:
+    from groundnav.experiments.movingai import bench_movingai
+
+    res = bench_movingai([shared_data / "movingai" / "dao" / "arena.map"],
+                         [("astar", 1.0), ("theta*", 1.0), ("lazy-theta*", 1.0)], sample=8)
+    total = {r["planner"]: r for r in res["total"]}
+    assert set(total) == {"astar:1", "theta*", "lazy-theta*"}
+    assert total["astar:1"]["mean_ratio"] == pytest.approx(1.0, abs=1e-2)
+    for name in ("theta*", "lazy-theta*"):  # any-angle: shorter than the octile optimum
+        assert total[name]["mean_ratio"] < 0.99 and total[name]["max_ratio"] <= 1.0 + 1e-2
+
+
+def test_prefer_clearance_wraps_an_any_angle_planner() -> None:
+    from groundnav.planning.factories import PreferClearance
+
+    sc = get_scenario("two-walls").with_overrides({"global_planner.inflation_margin": 0.5})
+    planner = make_planner("lazy-theta*", sc)
+    assert isinstance(planner, PreferClearance) and planner.name == "lazy-theta*"
+    grid, _, _ = known_map(sc)
+    path = planner.plan(grid, sc.start[:2], sc.goal)
+    assert_collision_free(grid, 1.5, path)

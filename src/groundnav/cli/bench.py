@@ -48,8 +48,8 @@ def movingai(
     ],
     planner: Annotated[
         list[str] | None,
-        typer.Option("--planner", help="dijkstra, astar or astar:W (repeatable; default "
-                     "astar and dijkstra).", show_default=False),
+        typer.Option("--planner", help="dijkstra, astar, astar:W, theta* or lazy-theta* "
+                     "(repeatable; default astar and dijkstra).", show_default=False),
     ] = None,
     sample: Annotated[
         int | None, typer.Option(help="Evenly spaced queries per map (default all).")

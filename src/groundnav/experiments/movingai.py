@@ -2,7 +2,9 @@
 
 N. R. Sturtevant, "Benchmarks for Grid-Based Pathfinding", IEEE TCIAIG 4(2), 2012. Every
 ``.scen`` query is planned with each planner (8-connected, no corner cutting, as the benchmark's
-optimal lengths assume) and compared with the published optimal length. Which map goes with which
+optimal lengths assume) and compared with the published optimal length; the any-angle planners
+(``theta*``, ``lazy-theta*``) report ratios below 1, their Euclidean length against the octile
+optimum, and that is their point, not an error. Which map goes with which
 ``.scen`` file is decided by :func:`groundnav.maps.movingai.scenario_pairs`.
 """
 
@@ -42,7 +44,8 @@ def _sample(items: list, n: int | None) -> list:
 
 
 def _label(planner: str, weight: float) -> str:
-    return "dijkstra" if planner == "dijkstra" else f"astar:{weight:g}"
+    """``astar:W`` for A*, the planner's own name for the others (they take no weight)."""
+    return f"astar:{weight:g}" if planner == "astar" else planner
 
 
 def bench_movingai(
@@ -61,10 +64,11 @@ def bench_movingai(
     and scenario file is read and checked before its first call.
     """
     from groundnav.maps.movingai import load_map, load_scenarios, scenario_pairs
-    from groundnav.planning import plan_cells
+    from groundnav.planning import ANY_ANGLE_PLANNERS, plan_cells
 
     if not planners:
-        raise ConfigError("give at least one planner (dijkstra, astar, astar:W)")
+        raise ConfigError("give at least one planner (dijkstra, astar, astar:W, theta*, "
+                          "lazy-theta*)")
     jobs = []
     for mp, scen in scenario_pairs(paths):  # every file is read and checked before progress
         problems = _sample(load_scenarios(scen), sample)
@@ -84,9 +88,10 @@ def bench_movingai(
     rows: list[dict[str, Any]] = []
     warmed = False
     for grid, label, problems in jobs:
-        if not warmed and problems:  # compile the search kernel outside the timed queries
+        if not warmed and problems:  # compile the search kernels outside the timed queries
             q = problems[0]
-            plan_cells(grid, q.start_cell, q.goal_cell)
+            for name in {"astar"} | {n for n, _ in planners if n in ANY_ANGLE_PLANNERS}:
+                plan_cells(grid, q.start_cell, q.goal_cell, planner=name)
             warmed = True
         for i, q in enumerate(problems):
             for name, weight in planners:
