@@ -133,7 +133,7 @@ class ThetaStar:
         blocked = grid.inflated(self.robot_radius).occupied
         if s == t:
             pts = np.array([sxy, gxy], dtype=float)
-            return self._path(grid, pts, np.array([s, s]), 0, np.array([s]), ())
+            return self._path(grid, pts, np.array([s, s]), 0, np.empty((0, 2)), ())
         if blocked[s] or blocked[t]:
             return self._through_zone(grid, blocked, astar(), sxy, gxy)
         found, verts, expanded, order = theta_star(
