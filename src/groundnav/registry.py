@@ -158,6 +158,8 @@ PLANNERS = Registry(
         "dijkstra": "groundnav.planning.factories:dijkstra",
         "dstar-lite": "groundnav.planning.factories:dstar_lite",
         "jps": "groundnav.planning.factories:jps",
+        "lazy-theta*": "groundnav.planning.factories:lazy_theta_star",
+        "theta*": "groundnav.planning.factories:theta_star",
     },
 )
 

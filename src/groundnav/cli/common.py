@@ -280,10 +280,15 @@ def check_mp4() -> None:
 
 # --------------------------------------------------------------------------- planner specs
 #: The global planners a spec may name.
-PLANNER_NAMES = tuple(reversed(PLANNERS.builtins))  # ("jps", "dijkstra", "astar"): grid planners
+PLANNER_NAMES = tuple(sorted(PLANNERS.builtins, key=lambda n: (n != "dijkstra", n)))
 #: Planners without a heuristic weight, and the weight they stand for.
-FIXED_WEIGHT = {"dijkstra": 0.0, "jps": 1.0}
-_SPEC = re.compile(rf"^({'|'.join(PLANNER_NAMES)})(?::([^:]+))?$")
+FIXED_WEIGHT = {"dijkstra": 0.0, "jps": 1.0, "dstar-lite": 1.0, "theta*": 1.0,
+                "lazy-theta*": 1.0}
+# escaped (names such as "lazy-theta*" hold regex characters), longest first
+_SPEC = re.compile(
+    rf"^({'|'.join(re.escape(n) for n in sorted(PLANNER_NAMES, key=len, reverse=True))})"
+    r"(?::([^:]+))?$"
+)
 
 
 def is_planner_spec(text: str) -> bool:
@@ -292,12 +297,14 @@ def is_planner_spec(text: str) -> bool:
 
 
 def parse_planner_spec(text: str) -> tuple[str, float]:
-    """``dijkstra`` | ``astar`` | ``astar:W`` | ``jps`` -> (planner, weight)."""
+    """``dijkstra`` | ``astar`` | ``astar:W`` | ``jps`` | ``dstar-lite`` | ``theta*`` |
+    ``lazy-theta*`` -> (planner, weight); planners that take no weight get the one they stand
+    for (:data:`FIXED_WEIGHT`: Dijkstra 0, the others 1)."""
     m = _SPEC.match(text.strip().lower())
     if not m:
         raise ConfigError(
-            f"planner spec {text!r} is not valid; use dijkstra, astar, astar:WEIGHT (e.g. "
-            "astar:3) or jps"
+            f"planner spec {text!r} is not valid; use {', '.join(FIXED_WEIGHT)}, astar or "
+            "astar:WEIGHT (e.g. astar:3)"
         )
     name, w = m.group(1), m.group(2)
     if name in FIXED_WEIGHT:

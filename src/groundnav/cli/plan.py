@@ -43,7 +43,7 @@ def split_positionals(args: list[str]) -> tuple[str | None, list[str]]:
         else:
             raise ConfigError(
                 f"unexpected argument {a!r}: give one scenario and, with --compare, planner "
-                "specs (dijkstra, astar, astar:W, jps)"
+                "specs (dijkstra, astar, astar:W, jps, dstar-lite, theta*, lazy-theta*)"
             )
     return scenario, specs
 
@@ -107,7 +107,7 @@ def plan(
         typer.Argument(
             metavar="[SCENARIO] [PLANNERS]...",
             help="Built-in scenario name or YAML file (default two-walls); with --compare, "
-            "planner specs such as dijkstra astar:1 astar:3 jps.",
+            "planner specs such as dijkstra astar:1 astar:3 jps theta* lazy-theta*.",
             show_default=False,
         ),
     ] = None,
@@ -124,7 +124,10 @@ def plan(
         typer.Option(metavar="X Y", help="Extra obstacle point (repeatable).",
                      show_default=False),
     ] = None,
-    planner: Annotated[str, typer.Option(help="dijkstra, astar or jps.")] = "",
+    planner: Annotated[
+        str, typer.Option(help="dijkstra, astar, jps, dstar-lite, theta* or lazy-theta* "
+                          "(any-angle).")
+    ] = "",
     weight: Annotated[
         float | None, typer.Option(help="A* heuristic weight (0 = Dijkstra).")
     ] = None,
@@ -151,7 +154,8 @@ def plan(
     ] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
 ) -> None:
-    """Plan a global path on a grid (Dijkstra, A*, weighted A*, Jump Point Search)."""
+    """Plan a global path on a grid (Dijkstra, A*, weighted A*, Jump Point Search, D* Lite,
+    any-angle Theta* and Lazy Theta*)."""
     check_outputs(plot, animate)
     check_input_path("--map", map_file)
     scenario_name, specs = split_positionals(list(args or []))
@@ -201,7 +205,7 @@ def plan(
         from groundnav.viz.plot import plot_compare, plot_search, save_figure
 
         fig = (plot_compare(result.grid, result.paths, labels=result.labels,
-                            inflated=result.robot_radius) if compare
+                            inflated=result.robot_radius, table=result.rows()) if compare
                else plot_search(result.grid, result.paths[0], inflated=result.robot_radius))
         save_figure(fig, plot)
         note(f"wrote {plot}", quiet)

@@ -2,7 +2,9 @@
 
 N. R. Sturtevant, "Benchmarks for Grid-Based Pathfinding", IEEE TCIAIG 4(2), 2012. Every
 ``.scen`` query is planned with each planner (8-connected, no corner cutting, as the benchmark's
-optimal lengths assume) and compared with the published optimal length. Which map goes with which
+optimal lengths assume) and compared with the published optimal length; the any-angle planners
+(``theta*``, ``lazy-theta*``) report ratios below 1, their Euclidean length against the octile
+optimum, and that is their point, not an error. Which map goes with which
 ``.scen`` file is decided by :func:`groundnav.maps.movingai.scenario_pairs`.
 """
 
@@ -43,7 +45,8 @@ def _sample(items: list, n: int | None) -> list:
 
 
 def _label(planner: str, weight: float) -> str:
-    return planner if planner in ("dijkstra", "jps") else f"astar:{weight:g}"
+    """``astar:W`` for A*, the planner's own name for the others (they take no weight)."""
+    return f"astar:{weight:g}" if planner == "astar" else planner
 
 
 def bench_movingai(
@@ -65,7 +68,8 @@ def bench_movingai(
     from groundnav.planning import plan_cells
 
     if not planners:
-        raise ConfigError("give at least one planner (dijkstra, astar, astar:W, jps)")
+        raise ConfigError("give at least one planner (dijkstra, astar, astar:W, jps, "
+                          "dstar-lite, theta*, lazy-theta*)")
     jobs = []
     for mp, scen in scenario_pairs(paths):  # every file is read and checked before progress
         problems = _sample(load_scenarios(scen), sample)

@@ -113,12 +113,13 @@ def warm_up() -> None:
         tiny = OccupancyGrid.from_ascii("....\n.#..\n....")
         for planner in ("astar", "jps"):
             plan(tiny, (0.5, 0.5), (3.5, 2.5), planner=planner, robot_radius=0.5)
+        plan(tiny, (0.5, 0.5), (3.2, 2.5), planner="theta*")  # the any-angle kernels
         _warm = True
 
 
 def label(planner: str, weight: float) -> str:
-    """``dijkstra``, ``jps`` or ``astar w=W``."""
-    return planner if planner in ("dijkstra", "jps") else f"astar w={weight:g}"
+    """``astar w=W`` for A*, the planner's own name for the others (they take no weight)."""
+    return f"astar w={weight:g}" if planner == "astar" else planner
 
 
 def compare_planners(

@@ -7,7 +7,8 @@ but inside the inflation zone leaves (reaches) it by the cheapest way whose step
 each go strictly farther from (closer to) obstacles; ``Path.notes`` records it.
 
 Scenarios name their planner through the registry: ``make_planner(name, scenario)`` builds a
-registered one (``"astar"``, ``"dijkstra"``, ``"jps"``, anything added with
+registered one (``"astar"``, ``"dijkstra"``, ``"jps"``, ``"dstar-lite"``, the any-angle
+``"theta*"`` and ``"lazy-theta*"`` (:mod:`groundnav.planning.anyangle`), anything added with
 :func:`register_planner` or an installed ``groundnav.planners`` entry point).
 """
 
@@ -18,6 +19,7 @@ from typing import Any, Protocol, runtime_checkable
 
 from groundnav.errors import ConfigError
 from groundnav.grid import OccupancyGrid
+from groundnav.planning.anyangle import LazyThetaStar, ThetaStar
 from groundnav.planning.dstar_lite import DStarLite, DStarLitePlanner
 from groundnav.planning.jps import JPS
 from groundnav.planning.path import Path
@@ -25,6 +27,7 @@ from groundnav.planning.planners import AStar, Dijkstra, GridPlanner
 from groundnav.registry import PLANNERS
 
 __all__ = [
+    "ANY_ANGLE_PLANNERS",
     "GRID_PLANNERS",
     "JPS",
     "PLANNERS",
@@ -33,7 +36,9 @@ __all__ = [
     "DStarLitePlanner",
     "Dijkstra",
     "GlobalPlanner",
+    "LazyThetaStar",
     "Path",
+    "ThetaStar",
     "grid_planner",
     "make_planner",
     "plan",
@@ -56,10 +61,13 @@ class GlobalPlanner(Protocol):
         ...
 
 
-#: The grid planners ``plan(..., planner=NAME)`` configures from keyword options.
+#: The (optimal, grid-path) planners ``plan(..., planner=NAME)`` configures from keyword options.
 GRID_PLANNERS: dict[str, type[GridPlanner]] = {
     "astar": AStar, "dijkstra": Dijkstra, "dstar-lite": DStarLitePlanner, "jps": JPS,
 }
+#: The any-angle planners ``plan(..., planner=NAME)`` also knows (robot_radius their only option).
+ANY_ANGLE_PLANNERS: dict[str, type[ThetaStar]] = {"lazy-theta*": LazyThetaStar,
+                                                  "theta*": ThetaStar}
 
 
 def register_planner(name: str, factory: Callable[..., GlobalPlanner], *,
@@ -127,16 +135,17 @@ def grid_planner(
     neutral_cost: float = 50.0,
     inflation_radius: float = 0.55,
     cost_scaling_factor: float = 3.0,
-) -> GridPlanner:
+) -> GridPlanner | ThetaStar:
     """Grid planner instance from keyword options; ``weight`` is used by ``"astar"`` only
     (``"dijkstra"``, ``"jps"`` and ``"dstar-lite"`` are optimal; graded costs,
-    ``cost_weight > 0``, need ``"astar"`` or ``"dijkstra"``).
+    ``cost_weight > 0``, need ``"astar"`` or ``"dijkstra"``; the any-angle planners search the
+    8-connected grid without corner cutting only).
 
     Parameters
     ----------
     planner : str
-        ``"astar"``, ``"dijkstra"``, ``"dstar-lite"`` or ``"jps"`` (the keys of
-        ``GRID_PLANNERS``).
+        ``"astar"``, ``"dijkstra"``, ``"dstar-lite"``, ``"jps"``, ``"theta*"`` or
+        ``"lazy-theta*"`` (the keys of ``GRID_PLANNERS`` and ``ANY_ANGLE_PLANNERS``).
     weight : float
         A* heuristic weight, finite and >= 0.
     robot_radius : float
@@ -153,12 +162,13 @@ def grid_planner(
 
     Returns
     -------
-    AStar, Dijkstra, DStarLitePlanner or JPS
+    AStar, Dijkstra, DStarLitePlanner, JPS, ThetaStar or LazyThetaStar
 
     Raises
     ------
     ConfigError
-        If ``planner`` is unknown or an option is invalid.
+        If ``planner`` is unknown or an option is invalid (for an any-angle planner:
+        ``connectivity`` other than 8 or ``corner_cutting``).
 
     Examples
     --------
@@ -168,11 +178,23 @@ def grid_planner(
     Traceback (most recent call last):
     ...
     groundnav.errors.ConfigError: planner must be one of ['astar', 'dijkstra', 'dstar-lite', \
-'jps'], got 'rrt'
+'jps', 'lazy-theta*', 'theta*'], got 'rrt'
     """
-    cls = GRID_PLANNERS.get(planner) if isinstance(planner, str) else None
+    known = GRID_PLANNERS | ANY_ANGLE_PLANNERS
+    cls = known.get(planner) if isinstance(planner, str) else None
     if cls is None:
-        raise ConfigError(f"planner must be one of {sorted(GRID_PLANNERS)}, got {planner!r}")
+        raise ConfigError(f"planner must be one of {sorted(known)}, got {planner!r}")
+    if issubclass(cls, ThetaStar):
+        if connectivity != 8 or corner_cutting:
+            raise ConfigError(
+                f"{planner} searches the 8-connected grid without corner cutting, got "
+                f"connectivity={connectivity!r}, corner_cutting={corner_cutting!r}"
+            )
+        if cost_weight > 0:
+            raise ConfigError(f"cost_weight must be 0 for {planner} (it plans Euclidean "
+                              f"lengths; use astar or dijkstra for graded costs), got "
+                              f"{cost_weight!r}")
+        return cls(robot_radius=robot_radius)
     kwargs: dict[str, Any] = {
         "robot_radius": robot_radius,
         "connectivity": connectivity,

@@ -7,7 +7,9 @@ from ``global_planner`` and inflate by the robot's inscribed radius plus the obs
 ``global_planner.inflation_margin`` wraps the planner in :class:`PreferClearance`, and so does a
 map file: its obstacles are whole cells, which the inflation (between cell centres) undercuts by
 up to a cell diagonal, so the planner prefers one cell diagonal more (the margin the
-controllers' conservative cell clearance needs to accept the path).
+controllers' conservative cell clearance needs to accept the path). ``global_planner.smooth``
+wraps the result in :class:`~groundnav.planning.smoothing.Smoothed` (clearance: the planning
+radius plus the margin).
 
 ``global_planner.cost_weight > 0`` adds graded costmap costs (``neutral_cost``,
 ``inflation_radius``, ``cost_scaling_factor``; see ``groundnav.planning.planners``): the
@@ -24,10 +26,12 @@ from typing import Any
 
 from groundnav.errors import ConfigError, GoalOccupied, NoPathFound, StartOccupied
 from groundnav.grid import OccupancyGrid
+from groundnav.planning.anyangle import LazyThetaStar, ThetaStar
 from groundnav.planning.dstar_lite import DStarLitePlanner
 from groundnav.planning.jps import JPS
 from groundnav.planning.path import Path
 from groundnav.planning.planners import AStar, Dijkstra, GridPlanner
+from groundnav.planning.smoothing import Smoothed
 from groundnav.scenarios.scenario import Scenario
 
 
@@ -51,7 +55,7 @@ class PreferClearance:
 
     Parameters
     ----------
-    planner : AStar, Dijkstra, JPS or DStarLitePlanner
+    planner : AStar, Dijkstra, JPS, DStarLitePlanner, ThetaStar or LazyThetaStar
         The grid planner at the robot's own radius.
     margin : float
         Extra inflation (m) preferred beyond ``planner.robot_radius``; >= 0.
@@ -60,7 +64,7 @@ class PreferClearance:
         resolution each), for maps whose obstacles are cells.
     """
 
-    planner: GridPlanner
+    planner: GridPlanner | ThetaStar
     margin: float
     cell_diagonals: float = 0.0
 
@@ -103,8 +107,10 @@ class PreferClearance:
         NoPathFound raised carries both searches' nodes in ``expanded``."""
         wide_r = self.radii(grid.resolution)[0]
         extra = wide_r - self.planner.robot_radius
-        wide = replace(self.planner, robot_radius=wide_r,
-                       inflation_radius=self.planner.inflation_radius + extra)
+        moved = {"robot_radius": wide_r}
+        if hasattr(self.planner, "inflation_radius"):  # graded costs move out with the margin
+            moved["inflation_radius"] = self.planner.inflation_radius + extra
+        wide = replace(self.planner, **moved)
         try:
             return wide.plan(grid, start, goal), 0
         except (NoPathFound, StartOccupied, GoalOccupied) as exc:
@@ -134,13 +140,17 @@ def _options(scenario: Scenario) -> dict[str, Any]:
     }
 
 
-def _wrap(planner: GridPlanner, scenario: Scenario) -> GridPlanner | PreferClearance:
+def _wrap(planner: GridPlanner | ThetaStar, scenario: Scenario) -> Any:
+    """The planner with the scenario's preferred margin and, with ``smooth``, the smoother."""
     margin = scenario.global_planner.inflation_margin
     cells = 1.0 if scenario.map.file is not None else 0.0
-    return PreferClearance(planner, margin, cells) if margin > 0 or cells > 0 else planner
+    wrapped = PreferClearance(planner, margin, cells) if margin > 0 or cells > 0 else planner
+    if scenario.global_planner.smooth:
+        return Smoothed(wrapped, clearance=planning_radius(scenario) + margin)
+    return wrapped
 
 
-def astar(scenario: Scenario) -> AStar | PreferClearance:
+def astar(scenario: Scenario) -> AStar | PreferClearance | Smoothed:
     """(Weighted) A* with ``global_planner.weight``, ``connectivity`` and ``corner_cutting``.
 
     Parameters
@@ -150,8 +160,9 @@ def astar(scenario: Scenario) -> AStar | PreferClearance:
 
     Returns
     -------
-    AStar or PreferClearance
-        Wrapped when the scenario asks for an inflation margin or uses a map file.
+    AStar, PreferClearance or Smoothed
+        Wrapped when the scenario asks for an inflation margin or uses a map file, and in
+        :class:`Smoothed` with ``global_planner.smooth``.
 
     Examples
     --------
@@ -164,7 +175,7 @@ def astar(scenario: Scenario) -> AStar | PreferClearance:
     return _wrap(base, scenario)
 
 
-def dijkstra(scenario: Scenario) -> Dijkstra | PreferClearance:
+def dijkstra(scenario: Scenario) -> Dijkstra | PreferClearance | Smoothed:
     """Dijkstra with ``global_planner.connectivity`` and ``corner_cutting``.
 
     Parameters
@@ -174,8 +185,8 @@ def dijkstra(scenario: Scenario) -> Dijkstra | PreferClearance:
 
     Returns
     -------
-    Dijkstra or PreferClearance
-        Wrapped when the scenario asks for an inflation margin or uses a map file.
+    Dijkstra, PreferClearance or Smoothed
+        Wrapped as for :func:`astar`.
     """
     base = Dijkstra(robot_radius=planning_radius(scenario), **_options(scenario))
     return _wrap(base, scenario)
@@ -236,3 +247,40 @@ def jps(scenario: Scenario) -> JPS | PreferClearance:
     except ConfigError as exc:
         raise ConfigError(f"global_planner.{exc}") from None
     return _wrap(base, scenario)
+
+
+def _no_costs(scenario: Scenario, name: str) -> None:
+    """Refuse graded costs (``cost_weight > 0``) for an any-angle planner."""
+    if scenario.global_planner.cost_weight > 0:
+        raise ConfigError(f"global_planner.cost_weight must be 0 for {name} (it plans Euclidean "
+                          "lengths; use astar or dijkstra for graded costs), got "
+                          f"{scenario.global_planner.cost_weight!r}")
+
+
+def theta_star(scenario: Scenario) -> ThetaStar | PreferClearance | Smoothed:
+    """Theta* (any-angle) on the grid inflated by :func:`planning_radius`.
+
+    ``connectivity`` and ``corner_cutting`` do not apply: it searches the 8-connected grid and
+    its line of sight never cuts a corner.
+
+    Examples
+    --------
+    >>> from groundnav.scenarios.scenario import get_scenario
+    >>> theta_star(get_scenario("subgoal-12x12"))
+    ThetaStar(robot_radius=0.5)
+    """
+    _no_costs(scenario, "theta*")
+    return _wrap(ThetaStar(robot_radius=planning_radius(scenario)), scenario)
+
+
+def lazy_theta_star(scenario: Scenario) -> LazyThetaStar | PreferClearance | Smoothed:
+    """Lazy Theta* (any-angle, one line-of-sight test per expansion); see :func:`theta_star`.
+
+    Examples
+    --------
+    >>> from groundnav.scenarios.scenario import get_scenario
+    >>> lazy_theta_star(get_scenario("subgoal-12x12"))
+    LazyThetaStar(robot_radius=0.5)
+    """
+    _no_costs(scenario, "lazy-theta*")
+    return _wrap(LazyThetaStar(robot_radius=planning_radius(scenario)), scenario)

@@ -16,12 +16,15 @@ class Path:
     consecutive cells are grid neighbours. ``cost`` is the grid path length in metres (straight
     step = resolution, diagonal = resolution*sqrt(2)); ``weighted_cost`` is what the planner
     minimised (equal to ``cost`` unless it weighted the steps by a costmap, see
-    ``groundnav.planning.planners``; None means equal to ``cost``). ``expanded`` counts nodes
-    taken off the open list; ``explored`` (E, 2) lists their cells in expansion order, for plots,
-    when the planner was asked to record them (``record_explored=True``), else it is an empty
-    (0, 2) array (with a start or goal inside the inflation zone the nodes are (cell, phase)
-    pairs, so a zone cell may be listed twice). ``notes`` says what the planner had to do beyond
-    the plain search (e.g. leaving an inflation zone).
+    ``groundnav.planning.planners``; None means equal to ``cost``). Any-angle planners
+    (``theta*``, ``lazy-theta*``) and the smoother return only the vertices: ``cells`` are then
+    the vertices' cells (not neighbours) and ``cost`` the Euclidean length of ``points``.
+    ``expanded`` counts nodes taken off the open list; ``explored`` (E, 2) lists their cells in
+    expansion order, for plots, when the planner was asked to record them
+    (``record_explored=True``), else it is an empty (0, 2) array (with a start or goal inside
+    the inflation zone the nodes are (cell, phase) pairs, so a zone cell may be listed twice).
+    ``notes`` says what the planner had to do beyond the plain search (e.g. leaving an
+    inflation zone).
 
     Examples
     --------

@@ -201,7 +201,9 @@ class GlobalPlannerSpec(BaseModel):
     ``inflation_margin`` (m) is extra clearance the planner prefers beyond the footprint: paths
     are planned on the grid inflated by footprint + margin, falling back to the footprint alone
     when that leaves no path (a gap narrower than the margin is still usable). ``weight`` is at
-    most 100, ``inflation_margin`` at most 100 m.
+    most 100, ``inflation_margin`` at most 100 m. ``smooth`` shortcuts and smooths the planned
+    path keeping the planning radius plus ``inflation_margin`` from the obstacle cells
+    (:mod:`groundnav.planning.smoothing`); off by default.
 
     Graded costs (``groundnav.planning.planners``): with ``cost_weight > 0`` a step of length L
     between cells u and v costs ``L (1 + cost_weight (c_u + c_v) / (2 neutral_cost))``, ``c``
@@ -224,6 +226,7 @@ class GlobalPlannerSpec(BaseModel):
     neutral_cost: float = Field(50.0, gt=0, le=MAX_GAIN, description="> 0, up to 1e6")
     inflation_radius: float = Field(0.55, ge=0, le=MAX_SIZE, description="m, up to 100")
     cost_scaling_factor: float = Field(3.0, gt=0, le=MAX_GAIN, description="1/m, > 0, up to 1e6")
+    smooth: bool = False
 
     @field_validator("weight")
     @classmethod
