@@ -401,7 +401,8 @@ def test_cli_bench_barn_errors_and_note(shared_data: Path, tmp_path: Path,
     data = json.loads(r.stdout)
     assert data["worlds"] == 1
     assert list(data) == ["worlds", "successes", "collisions", "timeouts", "success_rate",
-                          "mean_score", "robot", "objective", "completed", "per_world", "files"]
+                          "mean_score", "mean_step_ms", "robot", "objective", "completed",
+                          "per_world", "files"]
     assert list(data["per_world"][0]) == ["world", "outcome", "success", "collision", "timeout",
                                           "time", "t_opt", "score", "reason"]
     assert data["per_world"][0]["world"] == 2 and data["per_world"][0]["success"] is True

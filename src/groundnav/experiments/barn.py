@@ -193,6 +193,7 @@ class BarnWorldResult:
     time: float
     t_opt: float
     reason: str
+    step_ms: float = math.nan  # mean wall time of a control step (ms), compile excluded
 
     @property
     def success(self) -> bool:
@@ -251,6 +252,12 @@ class BarnResult:
         return sum(r.score for r in self.per_world) / self.worlds if self.worlds else 0.0
 
     @property
+    def mean_step_ms(self) -> float:
+        """Mean over the worlds of each run's mean control-step time (ms; NaN without runs)."""
+        ms = [r.step_ms for r in self.per_world if math.isfinite(r.step_ms)]
+        return sum(ms) / len(ms) if ms else math.nan
+
+    @property
     def errors(self) -> int:
         """Worlds whose run raised (outcome ``error``) instead of ending."""
         return sum(r.outcome == "error" for r in self.per_world)
@@ -268,6 +275,7 @@ class BarnResult:
             "timeouts": self.timeouts,
             "success_rate": self.success_rate,
             "mean_score": self.mean_score,
+            "mean_step_ms": self.mean_step_ms,
             "robot": self.robot,
             "objective": self.objective,
             "completed": self.completed,
@@ -358,6 +366,7 @@ def bench_barn(
             time=float(s.get("time", math.nan)) if not res.error else math.nan,
             t_opt=t_opt.get(w, math.nan),
             reason=res.error or str(s.get("reason", "")),
+            step_ms=float(s.get("mean_step_ms") or math.nan),
         ))
     result = BarnResult(robot=robot, objective=objective, per_world=per_world,
                         completed=completed)

@@ -374,3 +374,32 @@ __all__ = [
     "save_figure",
     "search_title",
 ]
+
+
+def plot_controller_comparison(rows: Sequence[dict]) -> Figure:
+    """Mean BARN score per controller, one group of bars per robot, each bar labelled with the
+    worlds reached. ``rows`` have ``robot``, ``controller``, ``reached`` ("n/m") and ``_score``.
+    """
+    robots = list(dict.fromkeys(r["robot"] for r in rows))
+    names = list(dict.fromkeys(r["controller"] for r in rows))
+    fig = new_figure((7.5, 4.2))
+    ax = fig.add_subplot()
+    width = 0.8 / max(len(robots), 1)
+    colours = colormaps["tab10"]
+    for j, robot in enumerate(robots):
+        by = {r["controller"]: r for r in rows if r["robot"] == robot}
+        xs = [i + (j - (len(robots) - 1) / 2) * width for i in range(len(names))]
+        vals = [by[n]["_score"] if n in by else 0.0 for n in names]
+        bars = ax.bar(xs, vals, width * 0.95, label=robot, color=colours(j))
+        for b, n in zip(bars, names, strict=True):
+            if n in by:
+                ax.text(b.get_x() + b.get_width() / 2, b.get_height() + 0.005, by[n]["reached"],
+                        ha="center", va="bottom", fontsize=LEGEND_FONTSIZE - 1)
+    ax.axhline(0.5, color="0.5", lw=0.8, ls="--")
+    ax.set_xticks(range(len(names)), names)
+    ax.set_ylim(0, 0.58)
+    ax.set_ylabel("mean BARN score (0.5 at best)")
+    ax.set_xlabel("controller (bar labels: worlds reached)")
+    ax.set_title("Controllers on the BARN worlds", fontsize=TITLE_FONTSIZE)
+    ax.legend(title="robot", fontsize=LEGEND_FONTSIZE, loc="lower right")
+    return fig
