@@ -349,3 +349,131 @@ def as_obstacles(obstacles: object) -> PointObstacles | GridObstacles | Obstacle
             "obstacles must be an (N, 2) array/list, an OccupancyGrid, PointObstacles or "
             f"GridObstacles, got {type(obstacles).__name__}"
         ) from None
+
+
+class MovingObstacles:
+    """Discs moving at constant velocity, as a controller sees them: the tracker's estimates
+    (or ground truth) stamped at ``time``.
+
+    This is the one interface every controller reads moving obstacles through. The navigator
+    passes it as ``command(..., moving=MovingObstacles)`` to controllers whose ``command``
+    takes a ``moving`` keyword; it is never stamped into the static obstacles or the map.
+
+    Parameters
+    ----------
+    positions : (M, 2) array
+        Centres (m) at ``time``.
+    velocities : (M, 2) array
+        Velocities (m/s), held constant for prediction.
+    radii : (M,) array or float
+        Disc radii (m), >= 0.
+    time : float
+        When the estimate holds (s, the navigator's sim time); informational.
+    ids : (M,) int array, optional
+        Track ids (default 0..M-1), for plots and traces.
+
+    Examples
+    --------
+    >>> mo = MovingObstacles([[0.0, 0.0]], [[1.0, 0.5]], 0.2)
+    >>> mo.positions_at([0.0, 2.0]).tolist()
+    [[[0.0, 0.0]], [[2.0, 1.0]]]
+    >>> len(MovingObstacles.empty()), bool(MovingObstacles.empty())
+    (0, False)
+    """
+
+    def __init__(self, positions: np.ndarray | list, velocities: np.ndarray | list,
+                 radii: np.ndarray | list | float, time: float = 0.0,
+                 ids: np.ndarray | list | None = None) -> None:
+        pos = np.asarray(positions, dtype=float).reshape(-1, 2)
+        vel = np.asarray(velocities, dtype=float).reshape(-1, 2)
+        rad = np.broadcast_to(np.asarray(radii, dtype=float), (len(pos),)).copy()
+        if vel.shape != pos.shape:
+            raise ConfigError(f"moving obstacles: velocities must have shape {pos.shape}, "
+                              f"got {vel.shape}")
+        for name, arr in (("positions", pos), ("velocities", vel), ("radii", rad)):
+            if not np.all(np.isfinite(arr)):
+                raise ConfigError(f"moving obstacles: {name} must be finite, got "
+                                  f"{arr.tolist()!r:.120}")
+        if len(rad) and rad.min() < 0:
+            raise ConfigError(f"moving obstacles: radii must be >= 0, got {rad.tolist()!r:.120}")
+        self.positions, self.velocities, self.radii = pos, vel, rad
+        self.time = float(time)
+        self.ids = (np.arange(len(pos)) if ids is None
+                    else np.asarray(ids, dtype=np.int64).reshape(len(pos)))
+
+    @classmethod
+    def empty(cls) -> MovingObstacles:
+        """No moving obstacles."""
+        return cls(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
+
+    def __len__(self) -> int:
+        return len(self.positions)
+
+    def __repr__(self) -> str:
+        return f"MovingObstacles({len(self)} discs at t={self.time:g} s)"
+
+    def positions_at(self, times: np.ndarray | list | float) -> np.ndarray:
+        """(T, M, 2) predicted centres (m) ``times`` seconds after :attr:`time`."""
+        t = np.atleast_1d(np.asarray(times, dtype=float))
+        return self.positions[None] + t[:, None, None] * self.velocities[None]
+
+
+def predicted_clearance(
+    moving: MovingObstacles,
+    pose: np.ndarray,
+    trajectories: np.ndarray,
+    robot: RobotModel,
+    dt: float,
+    horizon: float,
+    inflation_rate: float = 0.0,
+    steps: np.ndarray | None = None,
+) -> np.ndarray:
+    """(K,) least footprint clearance (m) of each (K, T, 3) rollout from ``pose`` against the
+    moving discs' constant-velocity predictions, each step checked at its own time.
+
+    Pose ``t`` of a rollout is reached ``(t + 1) dt`` s from now. Every piece between two
+    consecutive poses (the first from ``pose`` now) whose start lies within ``horizon`` s is
+    checked against the discs over that piece, each disc's radius grown by
+    ``inflation_rate * (t + 1) dt`` (prediction grows less certain). Circle: the relative motion
+    of the two centres over a piece is taken as a segment and its exact distance to the origin
+    is used. Rectangle: the smaller signed distance at the two ends minus half the most the
+    distance can change over the piece (the relative displacement plus the yaw change times
+    the circumscribed radius: the distance is 1-Lipschitz in the point), a lower bound.
+    Poses past ``steps[i]`` are ignored; with no discs every clearance is ``inf``.
+    """
+    traj = np.asarray(trajectories, dtype=float)
+    k, n_t = traj.shape[:2]
+    out = np.full(k, np.inf)
+    if len(moving) == 0 or k == 0 or n_t == 0:
+        return out
+    n_h = int(min(n_t, math.ceil(horizon / dt - 1e-9)))  # pieces starting before the horizon
+    if n_h <= 0:
+        return out
+    p0 = np.asarray(pose, dtype=float).reshape(3)
+    full = np.concatenate([np.broadcast_to(p0, (k, 1, 3)), traj[:, :n_h]], axis=1)
+    times = dt * np.arange(n_h + 1)
+    obs = moving.positions_at(times)                            # (n_h+1, M, 2)
+    rel = full[:, :, None, :2] - obs[None]                      # (K, n_h+1, M, 2)
+    radius = moving.radii[None, :] + inflation_rate * times[1:, None]   # (n_h, M)
+    a, b = rel[:, :-1], rel[:, 1:]
+    if robot.shape == "circle":
+        d = b - a
+        length2 = np.einsum("ktmi,ktmi->ktm", d, d)
+        u = np.clip(-np.einsum("ktmi,ktmi->ktm", a, d) / np.maximum(length2, 1e-300), 0.0, 1.0)
+        near = a + u[..., None] * d
+        dist = np.hypot(near[..., 0], near[..., 1]) - robot.radius
+    else:
+        hl, hw = 0.5 * robot.length, 0.5 * robot.width
+        yaw = full[:, :, 2][:, :, None]
+        c, s = np.cos(yaw), np.sin(yaw)
+        lx = np.abs(c * rel[..., 0] + s * rel[..., 1]) - hl
+        ly = np.abs(c * rel[..., 1] - s * rel[..., 0]) - hw
+        sd = np.where((lx > 0) | (ly > 0),
+                      np.hypot(np.maximum(lx, 0.0), np.maximum(ly, 0.0)), np.maximum(lx, ly))
+        shift = np.hypot(*(b - a).transpose(3, 0, 1, 2))
+        turn = np.abs(np.diff(full[:, :, 2], axis=1))[:, :, None] * robot.footprint_radius
+        dist = np.minimum(sd[:, :-1], sd[:, 1:]) - 0.5 * (shift + turn)
+    clear = (dist - radius[None]).min(axis=2)                   # (K, n_h)
+    if steps is not None:
+        clear = np.where(np.arange(n_h)[None, :] >= np.asarray(steps)[:, None], np.inf, clear)
+    return clear.min(axis=1)

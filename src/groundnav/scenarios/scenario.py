@@ -323,6 +323,64 @@ class SensorSpec(BaseModel):
     range: float = Field(3.0, gt=0, le=MAX_DISTANCE, description="m, up to 1000")
 
 
+class MovingObstacleSpec(BaseModel):
+    """A moving disc: ``start`` + ``velocity`` (a straight line for ever), or ``waypoints`` +
+    ``speed`` (a closed loop through the waypoints, back to the first; two waypoints make a
+    back-and-forth crossing), starting ``phase`` seconds into its motion.
+
+    Ranges: ``radius`` up to 100 m; ``velocity`` components and ``speed`` up to 100 m/s;
+    ``phase`` up to 86400 s.
+    """
+
+    model_config = _STRICT
+
+    radius: float = Field(gt=0, le=MAX_SIZE, description="m, up to 100")
+    start: XY | None = None
+    velocity: tuple[Annotated[float, Field(ge=-MAX_SPEED, le=MAX_SPEED)],
+                    Annotated[float, Field(ge=-MAX_SPEED, le=MAX_SPEED)]] | None = Field(
+        None, description="m/s, each component within +-100")
+    waypoints: list[XY] | None = Field(None, min_length=2, max_length=10_000)
+    speed: float | None = Field(None, gt=0, le=MAX_SPEED, description="m/s, up to 100")
+    phase: float = Field(0.0, ge=0, le=MAX_TIME, description="s, 0 .. 86400")
+
+    @model_validator(mode="after")
+    def _one_motion(self) -> MovingObstacleSpec:
+        line = self.start is not None or self.velocity is not None
+        loop = self.waypoints is not None or self.speed is not None
+        if line == loop:
+            raise ValueError("give either start and velocity, or waypoints and speed, got "
+                             + ("both" if line else "neither"))
+        if line and (self.start is None or self.velocity is None):
+            raise ValueError("a straight mover needs both start [x, y] and velocity [vx, vy]")
+        if loop and (self.waypoints is None or self.speed is None):
+            raise ValueError("a looping mover needs both waypoints (>= 2) and speed (m/s)")
+        if loop:
+            w = np.asarray(self.waypoints, dtype=float)
+            closed = np.vstack([w, w[:1]])
+            if float(np.hypot(*np.diff(closed, axis=0).T).sum()) <= 0.0:
+                raise ValueError(f"waypoints must not all be the same point, got "
+                                 f"{short_repr(self.waypoints)}")
+        return self
+
+
+class TrackingSpec(BaseModel):
+    """How the robot perceives moving obstacles: the tracker's settings, or ground truth.
+
+    ``oracle: true`` hands the controller the true positions and velocities (for comparison);
+    otherwise the range sensor's detections (centre noise ``noise`` m, seeded by ``seed``) go
+    through :class:`~groundnav.navigation.tracking.Tracker`. Ranges: ``noise`` 0 .. 10 m,
+    ``gate`` up to 1000 m, ``max_coast`` up to 86400 s, ``accel_noise`` up to 1000 m/s^2.
+    """
+
+    model_config = _STRICT
+
+    oracle: bool = False
+    noise: float = Field(0.0, ge=0, le=10.0, description="m, 0 .. 10")
+    gate: float = Field(0.75, gt=0, le=MAX_DISTANCE, description="m, up to 1000")
+    max_coast: float = Field(1.5, gt=0, le=MAX_TIME, description="s, up to 86400")
+    accel_noise: float = Field(1.0, gt=0, le=MAX_ACCEL, description="m/s^2, up to 1000")
+
+
 class Scenario(BaseModel):
     """A complete navigation task; see the README for every key.
 
@@ -349,6 +407,7 @@ class Scenario(BaseModel):
     description: str = Field("", max_length=10_000)
     map: MapSpec = Field(default_factory=MapSpec)
     unknown_obstacles: list[XY] = Field(default_factory=list)
+    moving_obstacles: list[MovingObstacleSpec] = Field(default_factory=list, max_length=10_000)
     start: tuple[Coord, Coord, float] | tuple[Coord, Coord]
     goal: XY
     robot: RobotSpec = Field(default_factory=RobotSpec)
@@ -356,6 +415,7 @@ class Scenario(BaseModel):
     local_planner: LocalPlannerSpec = Field(default_factory=LocalPlannerSpec)
     navigation: NavigationSpec = Field(default_factory=NavigationSpec)
     sensor: SensorSpec = Field(default_factory=SensorSpec)
+    tracking: TrackingSpec = Field(default_factory=TrackingSpec)
     seed: int = Field(0, ge=0, le=2**63 - 1, description="0 .. 2**63 - 1")
     base_dir: str | None = Field(None, exclude=True)
 

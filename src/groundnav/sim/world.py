@@ -29,6 +29,7 @@ from groundnav.errors import ConfigError
 from groundnav.geometry import Pose, Twist, require_positive
 from groundnav.grid import OccupancyGrid
 from groundnav.robot import RobotModel
+from groundnav.sim.movers import Movers
 
 _BUDGET = 1 << 21  # array elements per chunk of the static check
 _TAU = 2.0 * math.pi
@@ -255,7 +256,8 @@ def _to_frame(x, y, ox, oy, c, s):
 
 class World:
     """True obstacles: points (discs of ``obstacle_radius``), the occupied cells of ``grid``
-    (squares) and wall ``segments`` (rows x0, y0, x1, y1)."""
+    (squares), wall ``segments`` (rows x0, y0, x1, y1) and moving discs ``movers`` (checked in
+    space-time by :meth:`moving_clearance`; the static methods ignore them)."""
 
     def __init__(
         self,
@@ -263,7 +265,11 @@ class World:
         obstacle_radius: float = 0.0,
         grid: OccupancyGrid | None = None,
         segments: np.ndarray | list | None = None,
+        movers: Movers | None = None,
     ) -> None:
+        if movers is not None and not isinstance(movers, Movers):
+            raise ConfigError(f"movers must be Movers or None, got {type(movers).__name__}")
+        self.movers = movers if movers is not None and len(movers) else None
         self.points = _finite_rows("world points", points, 2)
         self.obstacle_radius = require_positive("obstacle_radius", obstacle_radius, True)
         if grid is not None and not isinstance(grid, OccupancyGrid):
@@ -430,6 +436,65 @@ class World:
             px, py, *boxes, self._box_corners[keep], pose.x, pose.y, pose.yaw, end.x, end.y,
             end.yaw, 0.5 * robot.length, 0.5 * robot.width)
         return min(to_pts - rho, to_boxes)
+
+
+    # ------------------------------------------------------------------ moving discs
+    def moving_pose_clearance(self, pose: Pose, robot: RobotModel, t: float) -> float:
+        """Footprint clearance (m) at ``pose`` against the movers at time ``t`` (s); inf
+        without movers. Exact (the signed distance from each centre to the footprint minus
+        its radius)."""
+        if self.movers is None:
+            return math.inf
+        q = self.movers.positions(t)[0]
+        if robot.shape == "circle":
+            d = np.hypot(q[:, 0] - pose.x, q[:, 1] - pose.y) - robot.radius
+        else:
+            c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+            u, v = _to_frame(q[:, 0], q[:, 1], pose.x, pose.y, c, s)
+            d = box_sdist(u, v, 0.5 * robot.length, 0.5 * robot.width)
+        return float((d - self.movers.radii).min())
+
+    def moving_clearance(self, pose: Pose, twist: Twist, dt: float, robot: RobotModel,
+                         t: float) -> float:
+        """Least footprint clearance (m) against the movers over ``robot.step(pose, twist,
+        dt)`` taken from time ``t`` to ``t + dt``, in closed form; inf without movers.
+
+        The step's timing is ``robot.step``'s model: the turn in place happens at ``t`` (with
+        every mover where it is at ``t``), then the centre drives straight at constant speed
+        until ``t + dt``. The step is split where a mover passes a waypoint
+        (:meth:`Movers.breaks`), so on each piece both the robot and every disc move in a
+        straight line at constant velocity and the disc centre's motion relative to the
+        (non-turning) footprint is a segment. Circle: the exact distance from that segment to
+        the robot centre (:func:`segment_box_min` with a zero box). Rectangle: the turn is
+        :func:`arc_box_min` of the disc centre about the robot centre, the drive
+        :func:`segment_box_min` of the relative segment in the robot frame against the
+        footprint box. Both are exact (the signed distance of a centre to the footprint minus
+        the disc's radius is the disc's clearance).
+        """
+        if self.movers is None:
+            return math.inf
+        dt = require_positive("dt", dt)
+        end = robot.step(pose, twist, dt)
+        cuts = np.concatenate([[t], self.movers.breaks(t, t + dt), [t + dt]])
+        q = self.movers.positions(cuts)                               # (S+1, M, 2)
+        frac = ((cuts - t) / dt)[:, None]
+        c = np.array([pose.x, pose.y]) + frac * np.array([end.x - pose.x, end.y - pose.y])
+        rel = q - c[:, None, :]                                       # centre -> disc
+        radii = self.movers.radii
+        if robot.shape == "circle":
+            d = segment_box_min(rel[:-1, :, 0], rel[:-1, :, 1], rel[1:, :, 0], rel[1:, :, 1],
+                                0.0, 0.0)
+            return float((np.min(d, axis=0) - robot.radius - radii).min())
+        hl, hw = 0.5 * robot.length, 0.5 * robot.width
+        d0 = rel[0]
+        turning = arc_box_min(0.0, 0.0, np.hypot(d0[:, 0], d0[:, 1]),
+                              np.arctan2(d0[:, 1], d0[:, 0]) - pose.yaw, pose.yaw - end.yaw,
+                              hl, hw)
+        cy, sy = math.cos(end.yaw), math.sin(end.yaw)
+        u = cy * rel[..., 0] + sy * rel[..., 1]
+        v = cy * rel[..., 1] - sy * rel[..., 0]
+        driving = segment_box_min(u[:-1], v[:-1], u[1:], v[1:], hl, hw).min(axis=0)
+        return float((np.minimum(turning, driving) - radii).min())
 
 
 def _finite_rows(name: str, values: np.ndarray | list, width: int) -> np.ndarray:
