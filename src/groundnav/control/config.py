@@ -56,6 +56,7 @@ UPPER: dict[str, tuple[float, str]] = {
     "forward_point_distance": _M, "oscillation_reset_dist": _M,
     "oscillation_reset_angle": (2.0 * math.pi, " rad"),
     "cost_scaling_factor": (MAX_GAIN, " 1/m"), "inflation_clearance": _M,
+    "prediction_horizon": (60.0, " s"), "prediction_inflation_rate": (MAX_SPEED, " m/s"),
 }
 
 
@@ -240,13 +241,46 @@ class RosGains:
                    "inflation_clearance"))
 
 
+@dataclass(frozen=True)
+class PredictionSettings:
+    """How moving obstacles (:class:`~groundnav.control.obstacles.MovingObstacles`) are
+    predicted along the rollouts; shared by every controller that reads them.
+
+    Parameters
+    ----------
+    prediction : bool
+        Check each rollout step against the obstacles' constant-velocity positions at that
+        step's time; False: against where they are now, held still (a static snapshot).
+    prediction_horizon : float
+        Predict this far ahead (s); later rollout steps are not checked against moving
+        obstacles.
+    prediction_inflation_rate : float
+        Each disc's radius grows by this much per second of prediction (m/s).
+
+    Examples
+    --------
+    >>> PredictionSettings().prediction, PredictionSettings(prediction_horizon=2.0).prediction_horizon
+    (True, 2.0)
+    """
+
+    prediction: bool = True
+    prediction_horizon: float = 3.0
+    prediction_inflation_rate: float = 0.1
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.prediction, bool):
+            raise ConfigError(f"prediction must be true or false, got {self.prediction!r}")
+        _validate(self, ("prediction_horizon",), ("prediction_inflation_rate",))
+
+
 #: Flat robot names -> RobotModel attributes.
 _ROBOT_NAMES = {"robot_type": "shape", "robot_radius": "radius", "robot_length": "length",
                 "robot_width": "width"}
 _LIMIT_NAMES = tuple(f.name for f in dataclasses.fields(KinematicLimits))
 #: The dataclass parts and their classes (besides the robot model).
 _PARTS: dict[str, type] = {"window": WindowSettings, "pythonrobotics": PythonRoboticsGains,
-                           "fox1997": FoxGains, "ros": RosGains}
+                           "fox1997": FoxGains, "ros": RosGains,
+                           "motion_prediction": PredictionSettings}
 #: Flat name -> the part that holds it ("limits" and "robot" for the RobotModel).
 _OWNER: dict[str, str] = {
     **{n: "limits" for n in _LIMIT_NAMES},
@@ -282,7 +316,9 @@ class DWAConfig:
       ``robot_width`` (m) -> ``robot_model.shape/radius/length/width``;
     - :class:`WindowSettings`: ``v_resolution``, ``yaw_rate_resolution``, ``dt``,
       ``predict_time``, ``obstacle_range``, ``safety_margin``, ``goal_radius``;
-    - :class:`PythonRoboticsGains`, :class:`FoxGains`, :class:`RosGains`: their fields.
+    - :class:`PythonRoboticsGains`, :class:`FoxGains`, :class:`RosGains`: their fields;
+    - :class:`PredictionSettings` (part ``motion_prediction``): ``prediction``, ``prediction_horizon``,
+      ``prediction_inflation_rate`` (moving obstacles).
 
     Every flat name reads back as a read-only attribute (``config.max_speed`` is
     ``config.robot_model.limits.max_speed``).
@@ -300,6 +336,8 @@ class DWAConfig:
         :func:`groundnav.control.register_objective`).
     pythonrobotics, fox1997, ros : PythonRoboticsGains, FoxGains, RosGains, optional
         Gains of the built-in objectives.
+    motion_prediction : PredictionSettings, optional
+        How moving obstacles are predicted.
     **flat
         Classic flat keywords (see above).
 
@@ -330,6 +368,7 @@ class DWAConfig:
     pythonrobotics: PythonRoboticsGains
     fox1997: FoxGains
     ros: RosGains
+    motion_prediction: PredictionSettings
 
     def __init__(
         self,
@@ -339,13 +378,14 @@ class DWAConfig:
         pythonrobotics: PythonRoboticsGains | None = None,
         fox1997: FoxGains | None = None,
         ros: RosGains | None = None,
+        motion_prediction: PredictionSettings | None = None,
         **flat: Any,
     ) -> None:
         unknown = sorted(set(flat) - set(FLAT_NAMES))
         if unknown:
             raise ConfigError(f"unknown DWAConfig field(s) {unknown}; valid: {sorted(FLAT_NAMES)}")
         given = {"window": window, "pythonrobotics": pythonrobotics, "fox1997": fox1997,
-                 "ros": ros}
+                 "ros": ros, "motion_prediction": motion_prediction}
         for part, cls in _PARTS.items():
             value = given[part]
             if value is not None and not isinstance(value, cls):

@@ -79,7 +79,12 @@ from groundnav.control.config import (
     WindowSettings,
 )
 from groundnav.control.critics import Critic, CriticContext, Selector, free_arc_distance
-from groundnav.control.obstacles import as_obstacles, trajectory_clearance
+from groundnav.control.obstacles import (
+    MovingObstacles,
+    as_obstacles,
+    predicted_clearance,
+    trajectory_clearance,
+)
 from groundnav.control.presets import make_preset
 from groundnav.control.window import (
     arrival_steps,
@@ -307,6 +312,7 @@ class DWAPlanner:
         path: np.ndarray | None = None,
         *,
         stop_at_goal: bool = False,
+        moving: MovingObstacles | None = None,
     ) -> tuple[Twist, Evaluation]:
         """Best velocity command inside the dynamic window and the evaluation behind it.
 
@@ -328,6 +334,13 @@ class DWAPlanner:
             predicted pose within ``goal_radius`` of the goal (so a goal close to a wall is not
             rejected because the rollout would carry on into the wall after arriving), and the
             "arrive" speed (:func:`arrive_speed`) is preferred.
+        moving : MovingObstacles, optional
+            Tracked moving discs. Each rollout step is checked against their predicted
+            positions at that step's time (:func:`~groundnav.control.obstacles.
+            predicted_clearance`, settings ``config.motion_prediction``), and the clearance
+            every critic reads is the smaller of the static and the predicted one. With
+            ``prediction`` off they are held where they are now. None or empty changes
+            nothing.
 
         Returns
         -------
@@ -355,6 +368,8 @@ class DWAPlanner:
             steps = arrival_steps(traj, g, win.goal_radius)
         min_clear = trajectory_clearance(obs, traj, self.robot, win.obstacle_range, steps)
         min_clear = min_clear - chord_shortfall(samples[:, 0], win.dt, self.robot)
+        if moving is not None and len(moving):
+            min_clear = np.minimum(min_clear, self._predicted(moving, state, traj, steps))
         if stop_at_goal:
             target = arrive_speed(state, g, lim.max_speed, lim.max_accel, lim.max_yaw_rate)
         else:
@@ -391,6 +406,21 @@ class DWAPlanner:
         evaluation = Evaluation(samples, traj, scores, cost, admissible, min_clear, chosen,
                                 window, stopped, reason)
         return cmd, evaluation
+
+    def _predicted(self, moving: MovingObstacles, state: np.ndarray, traj: np.ndarray,
+                   steps: np.ndarray | None) -> np.ndarray:
+        """(K,) clearance of the rollouts against the moving discs (see ``command``)."""
+        if not isinstance(moving, MovingObstacles):
+            raise ConfigError(f"moving must be MovingObstacles or None, got "
+                              f"{type(moving).__name__}")
+        pred = self.config.motion_prediction
+        rate = pred.prediction_inflation_rate
+        if not pred.prediction:  # a snapshot: where they are now, standing still
+            moving = MovingObstacles(moving.positions, np.zeros_like(moving.velocities),
+                                     moving.radii, moving.time, moving.ids)
+            rate = 0.0
+        return predicted_clearance(moving, state, traj, self.robot, self.config.window.dt,
+                                   pred.prediction_horizon, rate, steps)
 
     def _score(self, ctx: CriticContext, traj: np.ndarray) -> dict[str, np.ndarray]:
         """Every critic's (K,) score: prepare all, hard critics first; when nothing passes

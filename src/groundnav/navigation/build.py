@@ -23,6 +23,7 @@ from groundnav.planning import GlobalPlanner, make_planner
 from groundnav.planning.factories import planning_radius
 from groundnav.robot import RobotModel
 from groundnav.scenarios.scenario import Scenario
+from groundnav.sim.movers import Movers
 from groundnav.sim.sensor import RangeSensor
 from groundnav.sim.world import World
 
@@ -63,6 +64,8 @@ class Parts:
         Control and simulation period (s).
     safety_margin : float
         Clearance (m) recovery manoeuvres keep from known obstacles.
+    movers : Movers or None
+        The moving discs (``moving_obstacles``), also in ``world``; None when there are none.
     """
 
     robot: RobotModel
@@ -79,6 +82,7 @@ class Parts:
     inflation_radius: float
     dt: float
     safety_margin: float
+    movers: Movers | None = None
 
 
 def map_bounds(scenario: Scenario, pts: np.ndarray, margin: float) -> tuple[float, ...]:
@@ -202,7 +206,8 @@ def build(
         grid, known, file_grid = None, scenario.known_points(), None
     unknown = scenario.unknown_points()
     radius = float(scenario.map.obstacle_radius)
-    world = World(np.vstack([known, unknown]), radius, grid=file_grid)
+    movers = Movers.from_scenario(scenario) if scenario.moving_obstacles else None
+    world = World(np.vstack([known, unknown]), radius, grid=file_grid, movers=movers)
     return Parts(
         robot=scenario.robot.model(),
         grid=grid,
@@ -218,4 +223,5 @@ def build(
         inflation_radius=planning_radius(scenario),
         dt=scenario.local_planner.dt,
         safety_margin=_safety_margin(lp),
+        movers=movers,
     )

@@ -7,7 +7,12 @@ takes any objects satisfying :class:`~groundnav.planning.GlobalPlanner` and
 sequence of small steps of :class:`_Run`:
 
 1. **sense**: the range sensor reveals unknown obstacles (line of sight against the true world);
-   sensed ones go to the local planner at once and are stamped into the global map;
+   sensed ones go to the local planner at once and are stamped into the global map; moving
+   discs it sees go to the tracker (:mod:`groundnav.navigation.tracking`), whose tracks (or,
+   with ``tracking.oracle``, the true states) reach the controller as
+   :class:`~groundnav.control.obstacles.MovingObstacles` through ``command(..., moving=...)``
+   when its ``command`` takes that keyword; they are never stamped into the map (the global
+   planner treats them as temporary: it never sees them);
 2. **replan** when the remaining path now crosses an inflated obstacle (and, optionally, every
    ``replan_period`` s, switching only when the new route is shorter by ``replan_margin``:
    hysteresis against flip-flopping between two routes);
@@ -15,7 +20,9 @@ sequence of small steps of :class:`_Run`:
    a sub-goal that became occupied or that the robot cannot turn into;
 4. **command**: the local planner picks a command towards the current sub-goal, or an active
    recovery behaviour overrides it;
-5. **move**: the robot moves (unicycle model) and the true world checks the motion for collision;
+5. **move**: the robot moves (unicycle model) and the true world checks the motion for collision
+   (static obstacles, and the moving discs in space-time); a moving disc running into a
+   stopped robot is told apart (``metrics.collision_kind``);
 6. **progress**: no progress (or oscillation) escalates through the recovery ladder.
 
 The run ends when the goal is within ``goal_tolerance`` (reached), on collision, at ``max_time``
@@ -37,7 +44,7 @@ import numpy as np
 
 from groundnav.control import LocalPlanner
 from groundnav.control.dwa import DWAConfig, DWAPlanner, arrive_speed
-from groundnav.control.obstacles import GridObstacles, PointObstacles
+from groundnav.control.obstacles import GridObstacles, MovingObstacles, PointObstacles
 from groundnav.errors import NoPathFound, PlanningError
 from groundnav.geometry import Pose, Twist
 from groundnav.grid import OccupancyGrid
@@ -51,10 +58,16 @@ from groundnav.navigation.recovery import (
     override_command,
 )
 from groundnav.navigation.subgoals import SubgoalManager
+from groundnav.navigation.tracking import Tracker
 from groundnav.planning import GlobalPlanner
 from groundnav.planning.path import Path
 from groundnav.scenarios.scenario import Scenario
 from groundnav.sim.trace import Outcome, Trace, TraceRecorder
+
+#: Below these speeds (m/s, rad/s) the footprint counts as stopped when a moving obstacle runs
+#: into it (a turning circle does not move its footprint).
+STOPPED_SPEED = 0.05
+STOPPED_YAW_RATE = 0.05
 
 
 class _Finished(Exception):
@@ -145,6 +158,14 @@ class _Run:
         self.oscillation = OscillationDetector()
         self.rec = TraceRecorder(self._trace_header(), record_samples)
         self.local_obs = self._local_obstacles()
+        self.movers = parts.movers
+        self.moving_hint = _accepts(self.controller.command, "moving")
+        tk = scenario.tracking
+        self.tracker = (Tracker(tk.gate, tk.max_coast, tk.noise, tk.accel_noise)
+                        if self.movers is not None and not tk.oracle else None)
+        self.rng = np.random.default_rng(scenario.seed)
+        self.moving = MovingObstacles.empty()
+        self.collision_kind = ""
 
     # ------------------------------------------------------------------ set-up and end
     def _trace_header(self) -> Trace:
@@ -164,6 +185,7 @@ class _Run:
             unknown_obstacles=p.unknown,
             obstacle_radius=p.obstacle_radius,
             sensor_range=sc.sensor.range,
+            mover_radii=(np.zeros(0) if p.movers is None else p.movers.radii.copy()),
             # point maps without a global planner are drawn as points, as in the classic demo
             grid=p.grid,
         )
@@ -183,7 +205,9 @@ class _Run:
     def _start(self) -> None:
         """Check the start pose, plan the first global path."""
         self.mgr = None
-        c0 = float(self.parts.world.clearance(self.pose.as_array()[None], self.robot)[0])
+        world = self.parts.world
+        c0 = min(float(world.clearance(self.pose.as_array()[None], self.robot)[0]),
+                 world.moving_pose_clearance(self.pose, self.robot, 0.0))
         if c0 <= 0.0:
             self.rec.state(self.pose.as_array(), (0.0, 0.0), c0)
             raise _Finished(Outcome.COLLISION,
@@ -227,6 +251,8 @@ class _Run:
             subgoals_reached=int(mgr.reached + mgr.passed) if mgr is not None else 0,
             plan_cost=None if plan0 is None else plan0.cost,
             plan_expanded=None if plan0 is None else plan0.expanded,
+            collision_kind=self.collision_kind if outcome == Outcome.COLLISION else "",
+            movers=self.movers,
         )
 
     # ------------------------------------------------------------------ the loop
@@ -240,6 +266,7 @@ class _Run:
             self.k, self.t = k, k * self.dt
             t0 = time.perf_counter()
             newly = self.sense()
+            self.perceive()
             self.replan_if_needed(newly)
             sub = self.update_subgoals()
             if self._at_goal():
@@ -271,6 +298,25 @@ class _Run:
                 self.map.add(p.unknown[newly])
             self.local_obs = self._local_obstacles()
         return newly
+
+    def perceive(self) -> None:
+        """Moving discs: detect the ones in view, update the tracks (or take the truth)."""
+        if self.movers is None:
+            return
+        p, t = self.parts, self.t
+        if self.sc.tracking.oracle:
+            self.moving = self.movers.oracle(t)
+        else:
+            pos = self.movers.positions(t)[0]
+            seen = p.sensor.visible_discs(self.xy, pos, self.movers.radii,
+                                          occluders=p.world.points,
+                                          occluder_radius=p.obstacle_radius, grid=p.file_grid)
+            z = pos[seen]
+            if self.sc.tracking.noise > 0 and len(z):
+                z = z + self.rng.normal(0.0, self.sc.tracking.noise, z.shape)
+            self.tracker.update(t, z, self.movers.radii[seen])
+            self.moving = self.tracker.obstacles(t)
+        self.rec.tracks(self.k, self.moving)
 
     @property
     def grid(self) -> OccupancyGrid:
@@ -419,7 +465,10 @@ class _Run:
                 self.rec.event(self.t, "recovery",
                                f"{kind} stopped: it would hit a known obstacle")
             return cmd, None
-        kwargs = {"stop_at_goal": bool(np.allclose(sub, self.goal))} if self.stop_hint else {}
+        kwargs: dict[str, Any] = (
+            {"stop_at_goal": bool(np.allclose(sub, self.goal))} if self.stop_hint else {})
+        if self.moving_hint and self.movers is not None:
+            kwargs["moving"] = self.moving
         out = self.controller.command(self.pose, self.twist, tuple(sub), self.local_obs,
                                       self.mgr.remaining_path(), **kwargs)
         cmd, evaluation = out if isinstance(out, tuple) else (out, None)
@@ -462,7 +511,10 @@ class _Run:
         """Step the robot, check the motion against the true world, record the step."""
         dt = self.dt
         new_pose = self.robot.step(self.pose, cmd, dt)
-        clear = float(self.parts.world.motion_clearance(self.pose, cmd, dt, self.robot))
+        world = self.parts.world
+        clear_static = float(world.motion_clearance(self.pose, cmd, dt, self.robot))
+        clear_moving = world.moving_clearance(self.pose, cmd, dt, self.robot, self.t)
+        clear = min(clear_static, clear_moving)
         ms = (time.perf_counter() - t0) * 1e3
         self.pose, self.twist = new_pose, cmd
         best = getattr(evaluation, "best_trajectory", None)
@@ -475,6 +527,14 @@ class _Run:
         if clear <= 0.0:
             reason = (f"collision at t={self.t + dt:.1f} s near ({new_pose.x:.2f}, "
                       f"{new_pose.y:.2f}) (footprint clearance {clear:.3f} m)")
+            if clear_static > 0.0:
+                still = abs(cmd.v) <= STOPPED_SPEED and (
+                    self.robot.shape == "circle" or abs(cmd.omega) <= STOPPED_YAW_RATE)
+                self.collision_kind = "robot_stopped" if still else "robot_moving"
+                reason += ("; a moving obstacle ran into the stopped robot" if still
+                           else "; the robot hit a moving obstacle")
+            else:
+                self.collision_kind = "robot_moving"
             if self.stopping:
                 reason += "; DWA had no admissible trajectory and was braking"
             raise _Finished(Outcome.COLLISION, reason)

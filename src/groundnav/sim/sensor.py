@@ -117,3 +117,64 @@ class RangeSensor:
             own = (ray_r == own_r[:, None]) & (ray_c == own_c[:, None])
             seen[idx[(hit & ~own).any(axis=1)]] = False
         return seen
+
+    def visible_discs(
+        self,
+        origin: tuple[float, float],
+        centres: np.ndarray,
+        radii: np.ndarray,
+        *,
+        occluders: np.ndarray | None = None,
+        occluder_radius: float = 0.0,
+        grid: OccupancyGrid | None = None,
+    ) -> np.ndarray:
+        """Which discs of different radii (the moving obstacles) the sensor sees.
+
+        A disc is seen when its near edge is within range and the ray to its centre passes
+        clear of every other disc in front of it (the other ``centres`` with their ``radii``,
+        and ``occluders`` of radius ``occluder_radius``: the static obstacles) and of the
+        occupied cells of ``grid``. Like :meth:`visible`, a ray is blocked by a disc whose
+        centre lies within its radius of the ray, in front of the target's own disc.
+
+        Examples
+        --------
+        >>> s = RangeSensor(5.0)
+        >>> c = np.array([[1.0, 0.0], [3.0, 0.0], [3.0, 2.0]])
+        >>> s.visible_discs((0.0, 0.0), c, np.array([0.3, 0.2, 0.2])).tolist()
+        [True, False, True]
+        """
+        pts = np.asarray(centres, dtype=float).reshape(-1, 2)
+        rad = np.asarray(radii, dtype=float).reshape(len(pts))
+        o = np.asarray(origin, dtype=float)
+        rel = pts - o
+        dist = np.hypot(rel[:, 0], rel[:, 1])
+        seen = dist - rad <= self.range
+        if not seen.any():
+            return seen
+        static = np.zeros((0, 2)) if occluders is None else np.asarray(occluders, float)
+        occ = np.vstack([pts, static.reshape(-1, 2)])
+        occ_r = np.concatenate([rad, np.full(len(occ) - len(pts), float(occluder_radius))])
+        keep = (occ_r > 0) & (np.hypot(*(occ - o).T) - occ_r <= self.range)
+        occ, occ_r = occ[keep], occ_r[keep]
+        idx = np.flatnonzero(seen)
+        if len(occ):
+            seg = rel[idx]
+            seg_len2 = np.maximum(np.einsum("ij,ij->i", seg, seg), 1e-18)
+            q = occ - o
+            t = (q @ seg.T) / seg_len2                                  # (O, C)
+            foot = t[..., None] * seg[None]
+            d = np.hypot(*(q[:, None, :] - foot).transpose(2, 0, 1))
+            seg_len = np.sqrt(seg_len2)
+            before = (t > 0) & (t * seg_len < seg_len - rad[idx][None] - occ_r[:, None] + 1e-9)
+            blocked = ((d < occ_r[:, None]) & before).any(axis=0)
+            seen[idx[blocked]] = False
+            idx = np.flatnonzero(seen)
+        if grid is not None and idx.size:
+            step = grid.resolution / 3.0
+            n = int(np.ceil(dist[idx].max() / step)) + 1
+            tt = np.linspace(0.0, 1.0, n)[None, :, None]
+            ray = o + tt * rel[idx][:, None, :]
+            hit = grid.is_occupied_at(ray[..., 0].ravel(), ray[..., 1].ravel()).reshape(len(idx), n)
+            own = np.hypot(*(ray - pts[idx][:, None, :]).transpose(2, 0, 1)) <= rad[idx][:, None]
+            seen[idx[(hit & ~own).any(axis=1)]] = False
+        return seen

@@ -52,6 +52,8 @@ class Metrics:
 
     ``time`` is sim time (s); ``path_length``, ``min_clearance`` and ``max_path_deviation`` are
     in m; ``plan_cost`` is the initial global path's cost in m (None without a global planner).
+    ``collision_kind`` is ``""`` without a collision, ``"robot_moving"`` when the robot drove
+    into something, ``"robot_stopped"`` when a moving obstacle ran into the stopped robot.
     """
 
     outcome: str
@@ -69,6 +71,7 @@ class Metrics:
     plan_cost: float | None = None
     plan_expanded: int | None = None
     reason: str = ""
+    collision_kind: str = ""
 
     def as_dict(self) -> dict:
         """The fields as a plain dict (non-finite floats kept; see :meth:`Trace.summary`)."""
@@ -86,6 +89,9 @@ class Trace:
     replan; ``subgoals[k]`` is the sub-goal DWA steered to at step k and ``subgoal_queue[k]`` the
     remaining ones. ``predicted[k]`` is DWA's chosen trajectory (T, 3); ``samples[k]``, when
     recorded, holds (trajectories (K, T, 3), total cost (K,)) of all sampled trajectories.
+    Moving discs: ``mover_radii`` (M,) m and ``mover_positions[k]`` (M, 2), their true centres
+    at ``times[k]``; ``track_rows`` (R, 7) holds what the controller was told at each step, one
+    row per track: step, track id, x, y (m), vx, vy (m/s), radius (m) (:meth:`tracks_at`).
 
     Header fields: ``dt`` (s), ``start`` (x, y, yaw) in m and rad, ``goal`` (m),
     ``goal_tolerance``, ``robot_radius`` and ``obstacle_radius`` (m), ``robot_rect`` (length,
@@ -120,6 +126,14 @@ class Trace:
     events: list[Event] = field(default_factory=list)
     metrics: Metrics | None = None
     step_ms: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    mover_radii: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    mover_positions: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 2)))
+    track_rows: np.ndarray = field(default_factory=lambda: np.zeros((0, 7)))
+
+    def tracks_at(self, step: int) -> np.ndarray:
+        """(N, 6) rows id, x, y, vx, vy, radius of the tracks the controller had at ``step``."""
+        rows = self.track_rows
+        return rows[rows[:, 0] == step, 1:] if len(rows) else np.zeros((0, 6))
 
     @property
     def steps(self) -> int:
@@ -194,6 +208,9 @@ class Trace:
             "unknown_obstacles": self.unknown_obstacles,
             "unknown_sensed_step": self.unknown_sensed_step,
             "subgoals": self.subgoals,
+            "mover_radii": self.mover_radii,
+            "mover_positions": self.mover_positions,
+            "track_rows": self.track_rows,
         }
         for i, (_, pts) in enumerate(self.global_paths):
             arrays[f"global_path_{i}"] = pts
@@ -241,6 +258,8 @@ class Trace:
                 global_paths=paths,
                 events=[Event(**e) for e in h["events"]],
                 metrics=metrics,
+                **{k: data[k] for k in ("mover_radii", "mover_positions", "track_rows")
+                   if k in data.files},
             )
 
 
@@ -289,10 +308,20 @@ class TraceRecorder:
         self.replans = 0
         self.recoveries = 0
         self.finished = False
+        self._tracks: list[np.ndarray] = []
 
     def event(self, time: float, kind: str, message: str) -> None:
         """Record that something happened at sim time ``time`` (s)."""
         self.trace.events.append(Event(time, kind, message))
+
+    def tracks(self, step: int, moving: object) -> None:
+        """Record the moving obstacles (a :class:`~groundnav.control.obstacles.MovingObstacles`)
+        the controller is given at ``step``."""
+        n = len(moving)  # type: ignore[arg-type]
+        if n:
+            rows = np.column_stack([np.full(n, step), moving.ids, moving.positions,  # type: ignore[attr-defined]
+                                    moving.velocities, moving.radii])  # type: ignore[attr-defined]
+            self._tracks.append(rows)
 
     def global_path(self, step: int, points: np.ndarray) -> None:
         """Record a global path adopted at ``step`` (the first one is the initial plan)."""
@@ -334,6 +363,8 @@ class TraceRecorder:
         subgoals_reached: int = 0,
         plan_cost: float | None = None,
         plan_expanded: int | None = None,
+        collision_kind: str = "",
+        movers: object | None = None,
     ) -> Trace:
         """Fill the trace's arrays and metrics and return it (only once).
 
@@ -356,6 +387,10 @@ class TraceRecorder:
             Initial global path cost (m).
         plan_expanded : int or None
             Nodes the initial global search expanded.
+        collision_kind : str
+            ``"robot_moving"`` or ``"robot_stopped"`` for a collision (see :class:`Metrics`).
+        movers : Movers or None
+            The moving discs, to record their true centres at every recorded time.
 
         Returns
         -------
@@ -380,6 +415,10 @@ class TraceRecorder:
         tr.step_ms = np.asarray(self.step_ms, dtype=float)
         tr.subgoals = np.array(self.subgoals, dtype=float).reshape(-1, 2)
         tr.unknown_sensed_step = sensed_step
+        if movers is not None:
+            tr.mover_positions = movers.positions(tr.times)  # type: ignore[attr-defined]
+        if self._tracks:
+            tr.track_rows = np.vstack(self._tracks)
         tr.outcome = outcome
         tr.reason = reason
         xy = poses[:, :2]
@@ -403,6 +442,7 @@ class TraceRecorder:
             plan_cost=None if plan_cost is None else round(float(plan_cost), 6),
             plan_expanded=None if plan_expanded is None else int(plan_expanded),
             reason=reason,
+            collision_kind=collision_kind,
         )
         return tr
 
