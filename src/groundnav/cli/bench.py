@@ -1,8 +1,10 @@
-"""``groundnav bench``: the MovingAI grid benchmark and the BARN navigation benchmark."""
+"""``groundnav bench``: the MovingAI grid benchmark and the (dynamic) BARN navigation
+benchmarks."""
 
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path as FsPath
 from typing import TYPE_CHECKING, Annotated
 
@@ -30,12 +32,14 @@ if TYPE_CHECKING:
     from groundnav.experiments.barn import BarnResult
 from groundnav.robot import SHAPES
 
-app = typer.Typer(help="Benchmarks on public data (MovingAI grids, BARN worlds).",
+app = typer.Typer(help="Benchmarks on public data (MovingAI grids, BARN and dynamic BARN "
+                  "worlds).",
                   no_args_is_help=True)
 
 #: Default output folders (git-ignored in a checkout).
 MOVINGAI_OUT = FsPath("bench-movingai")
 BARN_OUT = FsPath("bench-barn")
+DYNBARN_OUT = FsPath("bench-dynbarn")
 
 
 
@@ -148,3 +152,86 @@ def _print_barn(res: BarnResult, robot: str, objective: str, out: FsPath) -> Non
         print_table(cols, [{**r.as_dict(), "time": f"{r.time:.1f}"}
                            for r in res.failed], title="failed")
     typer.echo(f"wrote {out}/barn.csv")
+
+
+OracleOpt = Annotated[
+    bool, typer.Option("--oracle-tracks", help="Give the controller the moving cylinders' true "
+                       "states instead of the tracker's (tracking.oracle).")
+]
+
+
+@app.command("dynbarn")
+@clean_errors
+def dynbarn(
+    worlds: Annotated[
+        str, typer.Option(help="START:STOP[:STEP] (stop exclusive).")
+    ] = "0:300:2",
+    data: Annotated[
+        FsPath | None, typer.Option(help="Folder with barn_cylinders*.npz and barn_summary*.csv "
+                                    "(default: barn/ in $GROUNDNAV_SHARED_DATA, else in the "
+                                    "checkout's ../shared/data).", show_default=False)
+    ] = None,
+    robot: Annotated[str, typer.Option(help="circle or rectangle (Jackal footprint).")] = (
+        "circle"
+    ),
+    seed: Annotated[int, typer.Option(help="Seed of the moving cylinders (per world).")] = 0,
+    sensor_range: Annotated[float, typer.Option(help="Sensor range (m).")] = 5.0,
+    objective: Annotated[
+        str, typer.Option(help="DWA objective: pythonrobotics, ros or fox1997.")
+    ] = "ros",
+    set_: Annotated[
+        list[str] | None,
+        typer.Option("--set", help="Override a scenario key: KEY=VALUE (repeatable), e.g. "
+                     "local_planner.params.prediction=false.", show_default=False),
+    ] = None,
+    oracle_tracks: OracleOpt = False,
+    workers: Workers = None,
+    executor: ExecutorOpt = "local",
+    scheduler: Scheduler = None,
+    out: Annotated[FsPath, typer.Option(help="Output folder.")] = DYNBARN_OUT,
+    as_json: JsonOpt = False,
+) -> None:
+    """Run dynamic BARN: the BARN worlds plus 2-5 moving cylinders each (seeded per world).
+
+    Reports success, collisions while the robot moved and while it stood still, timeouts,
+    mean time and score; exits 1 when some worlds' runs failed (outcome ``error``)."""
+    from groundnav.experiments.dynbarn import bench_dynbarn
+
+    if robot not in SHAPES:
+        raise ConfigError(f"--robot must be one of {list(SHAPES)}, got {robot!r}")
+    if objective not in OBJECTIVES:
+        raise ConfigError(f"--objective must be one of {OBJECTIVES.names()}, got {objective!r}")
+    if seed < 0:
+        raise ConfigError(f"--seed must be an integer >= 0, got {seed}")
+    over = dict(parse_set(s) for s in (set_ or []))
+    if oracle_tracks:
+        over["tracking.oracle"] = True
+    check_input_path("--data", data)
+    check_output_path("--out", out, "folder")
+    with progress_bar("bench dynbarn", not as_json) as cb:
+        res = bench_dynbarn(worlds, data, robot, seed, sensor_range, workers, executor,
+                            scheduler, out, objective, over, cb,
+                            note=lambda msg: typer.echo(msg, err=True))
+    if as_json:
+        typer.echo(json.dumps({**res.as_dict(), "moving_collisions": res.moving_collisions,
+                               "stopped_collisions": res.stopped_collisions,
+                               "mean_time": res.mean_time if math.isfinite(res.mean_time) else None,
+                               "seed": seed}, default=str))
+    else:
+        typer.echo(
+            f"dynamic BARN ({robot}, {objective}, seed {seed}): {res.successes}/{res.worlds} "
+            f"reached ({100 * res.success_rate:.1f} %), {res.moving_collisions} collisions "
+            f"while moving, {res.stopped_collisions} while stopped, {res.timeouts} timeouts, "
+            f"mean time {res.mean_time:.1f} s, mean score {res.mean_score:.4f}"
+        )
+        if res.failed:
+            cols = ["world", "outcome", "collision_kind", "time", "reason"]
+            print_table(cols, [{**r.as_dict(), "collision_kind": r.collision_kind,
+                                "time": f"{r.time:.1f}"} for r in res.failed], title="failed")
+        typer.echo(f"wrote {out}/barn.csv")
+    if not res.completed:
+        interrupted(res.worlds, -1, out)
+    if res.errors:
+        error_line(f"{res.errors} of {res.worlds} worlds failed (outcome 'error'; see the "
+                   f"reason column of {out}/barn.csv)")
+        raise typer.Exit(1)

@@ -92,6 +92,10 @@ def run(
         bool, typer.Option("--show-samples", help="Draw all sampled trajectories, by cost.")
     ] = False,
     save_trace: Annotated[FsPath | None, typer.Option(help="Save the trace (.npz).")] = None,
+    oracle_tracks: Annotated[
+        bool, typer.Option("--oracle-tracks", help="Give the controller the moving obstacles' "
+                           "true states instead of the tracker's (tracking.oracle).")
+    ] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the run summary as JSON.")] = False,
 ) -> None:
     """Run a navigation scenario (DWA, optionally following a global path).
@@ -110,6 +114,8 @@ def run(
         over["map.obstacles"] = [list(o) for o in sc.map.obstacles] + [
             list(parse_xy("--obstacle", o)) for o in obstacle
         ]
+    if oracle_tracks:
+        over["tracking.oracle"] = True
     if unknown_obstacle:
         over["unknown_obstacles"] = [list(o) for o in sc.unknown_obstacles] + [
             list(parse_xy("--unknown-obstacle", o)) for o in unknown_obstacle

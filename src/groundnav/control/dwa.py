@@ -368,6 +368,7 @@ class DWAPlanner:
             steps = arrival_steps(traj, g, win.goal_radius)
         min_clear = trajectory_clearance(obs, traj, self.robot, win.obstacle_range, steps)
         min_clear = min_clear - chord_shortfall(samples[:, 0], win.dt, self.robot)
+        static_clear = min_clear
         if moving is not None and len(moving):
             min_clear = np.minimum(min_clear, self._predicted(moving, state, traj, steps))
         if stop_at_goal:
@@ -391,6 +392,18 @@ class DWAPlanner:
                 revised = s.select(ctx, cost, chosen)
                 if revised is not None:
                     chosen, reason = revised
+        elif (static_clear is not min_clear
+              and (free := static_clear > win.safety_margin).any()):
+            # only the moving obstacles' predictions rule everything out: braking in their way
+            # lets them run into the robot, so take the statically safe motion that keeps
+            # the most predicted clearance (evasion)
+            stopped = True
+            chosen = int(np.flatnonzero(free)[np.argmax(min_clear[free])])
+            reason = (
+                "no admissible trajectory against the predicted moving obstacles: evading "
+                f"(v={samples[chosen, 0]:.3g} m/s, omega={samples[chosen, 1]:.3g} rad/s, "
+                f"predicted clearance {min_clear[chosen]:.3g} m)"
+            )
         else:
             stopped = True
             chosen = self._safest_stop(samples, min_clear)

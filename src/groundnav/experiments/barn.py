@@ -178,6 +178,7 @@ class BarnWorldResult:
     time: float
     t_opt: float
     reason: str
+    collision_kind: str = ""
 
     @property
     def success(self) -> bool:
@@ -190,6 +191,16 @@ class BarnWorldResult:
     @property
     def timeout(self) -> bool:
         return self.outcome == "timeout"
+
+    @property
+    def moving_collision(self) -> bool:
+        """A collision while the robot moved (into anything)."""
+        return self.collision and self.collision_kind != "robot_stopped"
+
+    @property
+    def stopped_collision(self) -> bool:
+        """A moving obstacle ran into the stopped robot."""
+        return self.collision and self.collision_kind == "robot_stopped"
 
     @property
     def score(self) -> float:
@@ -226,6 +237,22 @@ class BarnResult:
     @property
     def timeouts(self) -> int:
         return sum(r.timeout for r in self.per_world)
+
+    @property
+    def moving_collisions(self) -> int:
+        """Collisions while the robot moved."""
+        return sum(r.moving_collision for r in self.per_world)
+
+    @property
+    def stopped_collisions(self) -> int:
+        """Moving obstacles running into the stopped robot."""
+        return sum(r.stopped_collision for r in self.per_world)
+
+    @property
+    def mean_time(self) -> float:
+        """Mean simulated time (s) of the successful runs (NaN without one)."""
+        ok = [r.time for r in self.per_world if r.success]
+        return sum(ok) / len(ok) if ok else math.nan
 
     @property
     def success_rate(self) -> float:
@@ -278,6 +305,7 @@ def bench_barn(
     progress: Callable[[int, int, dict], None] | None = None,
     run_fn: str | None = None,
     note: Callable[[str], None] | None = None,
+    scenario_fn: Callable[[Any], Any] | None = None,
 ) -> BarnResult:
     """Run the BARN worlds in range that the data holds.
 
@@ -288,7 +316,8 @@ def bench_barn(
     ``barn.png`` (time and score per world) and ``failed/world_<i>.png`` (plot_run) into ``out``.
     With the defaults (circle robot, ``ros`` objective, :data:`BARN_DEFAULTS`) the 150 even
     worlds give 146/150 reached, 0 collisions, mean score 0.46 (rectangle: 146/150, 0.47; see
-    the README's Results).
+    the README's Results). ``scenario_fn(scenario) -> scenario`` changes each world's
+    scenario before it runs (dynamic BARN adds its movers).
     """
     from groundnav.experiments.execution import RunResult, Task, drive, execute
     from groundnav.experiments.executors import check_executor
@@ -310,6 +339,8 @@ def bench_barn(
     over = dict(overrides or {})
     run_fn = run_fn or execution.DEFAULT_RUN_FN
     scenarios = {w: barn_scenario(w, cylinders[w], robot, sensor_range, objective) for w in ids}
+    if scenario_fn is not None:
+        scenarios = {w: scenario_fn(sc) for w, sc in scenarios.items()}
     if over:  # the same overrides go to every world: refuse bad ones before any run
         from groundnav.scenarios.scenario import normalise_override
 
@@ -340,6 +371,7 @@ def bench_barn(
             time=float(s.get("time", math.nan)) if not res.error else math.nan,
             t_opt=t_opt.get(w, math.nan),
             reason=res.error or str(s.get("reason", "")),
+            collision_kind=str(s.get("collision_kind", "") or ""),
         ))
     result = BarnResult(robot=robot, objective=objective, per_world=per_world,
                         completed=completed)

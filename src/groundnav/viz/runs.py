@@ -42,6 +42,11 @@ from groundnav.viz.figure import (
 from groundnav.viz.labels import short_numbers
 
 _CIRCLE_VERTICES = 32
+#: Moving obstacles: the true discs, the tracks the controller had and their predictions.
+MOVER_COLOR = "tab:purple"
+TRACK_COLOR = "tab:pink"
+#: How far ahead (s) the drawn track predictions reach (constant velocity).
+TRACK_PREDICTION_TIME = 2.0
 
 
 def _at(seq: Sequence[Any] | np.ndarray, k: int) -> Any:
@@ -230,6 +235,25 @@ class RunArtists:
                 edgecolors=UNKNOWN_COLOR,
                 zorder=2,
             )
+        radii = np.asarray(getattr(trace, "mover_radii", np.zeros(0)), dtype=float).reshape(-1)
+        self.mover_positions = np.asarray(getattr(trace, "mover_positions", np.zeros((0, 0, 2))),
+                                          dtype=float)
+        self.movers = self.tracks = self.track_lines = self.track_ends = None
+        if len(radii) and self.mover_positions.size:
+            d = 2.0 * radii
+            self.movers = EllipseCollection(
+                d, d, np.zeros(len(d)), units="xy", offsets=self.mover_positions[0],
+                offset_transform=ax.transData, facecolors=MOVER_COLOR, edgecolors="k",
+                linewidths=0.5, alpha=0.85, zorder=6.5, label="moving obstacle")
+            ax.add_collection(self.movers, autolim=False)
+            (self.tracks,) = ax.plot([], [], "+", color=TRACK_COLOR, ms=9, mew=1.6, zorder=6.6,
+                                     label="track")
+            self.track_lines = LineCollection([], colors=TRACK_COLOR, lw=1.0, linestyles=":",
+                                              zorder=6.6)
+            ax.add_collection(self.track_lines, autolim=False)
+            (self.track_ends,) = ax.plot(
+                [], [], "o", mfc="none", mec=TRACK_COLOR, ms=7, zorder=6.6,
+                label=f"track predicted {TRACK_PREDICTION_TIME:g} s ahead")
         self.samples = None
         if show_samples:
             cmap = colormaps["plasma_r"].with_extremes(bad=(0.6, 0.6, 0.6, 0.4))
@@ -289,6 +313,10 @@ class RunArtists:
         ax.add_patch(self.arrow)
         moving = (
             self.unknown,
+            self.movers,
+            self.tracks,
+            self.track_lines,
+            self.track_ends,
             self.samples,
             self.path,
             self.queue,
@@ -312,7 +340,7 @@ class RunArtists:
         drawn = [
             self.initial_path, self.path, self.queue, self.subgoal, self.samples,
             self.predicted, self.driven, self.robot, self.sensor, self.start, self.goal,
-            self.goal_tol,
+            self.goal_tol, self.tracks, self.track_ends,
         ]
         handles: list[Artist] = [
             a for a in drawn
@@ -337,6 +365,9 @@ class RunArtists:
                 handles.append(
                     obstacle(UNKNOWN_COLOR, "unknown obstacle, not yet sensed", UNSENSED_ALPHA)
                 )
+        if self.movers is not None:
+            handles.append(Line2D([], [], ls="", marker="o", ms=7, mec="k", mew=0.5,
+                                  color=MOVER_COLOR, label="moving obstacle"))
         if isinstance(self.trace.grid, OccupancyGrid):
             handles += grid_legend_handles(self.trace.grid)
         return handles
@@ -379,6 +410,8 @@ class RunArtists:
             self.predicted.set_data([], [])
         if self.samples is not None:
             self._update_samples(_at(trace.samples, k))
+        if self.movers is not None:
+            self._update_movers(k)
         if len(self.poses):
             pose = self.poses[k]
             self.driven.set_data(self.poses[: k + 1, 0], self.poses[: k + 1, 1])
@@ -387,6 +420,19 @@ class RunArtists:
             if self.sensor is not None:
                 ring = _circle(pose[:2], float(trace.sensor_range))
                 self.sensor.set_data(ring[:, 0], ring[:, 1])
+
+    def _update_movers(self, k: int) -> None:
+        """True mover discs at step ``k``, the tracks the controller had then and where they
+        predicted each would be :data:`TRACK_PREDICTION_TIME` s later."""
+        pos = self.mover_positions
+        self.movers.set_offsets(pos[min(k, len(pos) - 1)])
+        steps = self.trace.track_rows[:, 0]
+        # the final state follows the last control step: show the tracks that steered it
+        rows = self.trace.tracks_at(min(k, int(steps.max()))) if len(steps) else np.zeros((0, 6))
+        xy, ahead = rows[:, 1:3], rows[:, 1:3] + TRACK_PREDICTION_TIME * rows[:, 3:5]
+        self.tracks.set_data(xy[:, 0], xy[:, 1])
+        self.track_lines.set_segments(list(np.stack([xy, ahead], axis=1)))
+        self.track_ends.set_data(ahead[:, 0], ahead[:, 1])
 
     def _update_samples(self, sample: tuple[np.ndarray, np.ndarray] | None) -> None:
         """Sampled DWA trajectories coloured by total cost (inadmissible ones grey)."""
