@@ -213,7 +213,10 @@ def dynbarn(
                             scheduler, out, objective, over, cb,
                             note=lambda msg: typer.echo(msg, err=True))
     if as_json:
-        typer.echo(json.dumps({**res.as_dict(), "moving_collisions": res.moving_collisions,
+        data = res.as_dict()
+        data["per_world"] = [{**r.as_dict(), "collision_kind": r.collision_kind}
+                             for r in res.per_world]
+        typer.echo(json.dumps({**data, "moving_collisions": res.moving_collisions,
                                "stopped_collisions": res.stopped_collisions,
                                "mean_time": res.mean_time if math.isfinite(res.mean_time) else None,
                                "seed": seed}, default=str))
