@@ -187,3 +187,41 @@ def test_a_disc_running_into_a_stopped_robot_is_counted_apart():
     assert stopped.outcome.value == "collision"
     assert stopped.metrics.collision_kind == "robot_stopped"
     assert "ran into the stopped robot" in stopped.reason
+
+
+class _Recording:
+    """Wraps DWA and records what the navigator passed as ``moving``."""
+
+    def __init__(self, inner: DWAPlanner) -> None:
+        self.inner, self.seen = inner, []
+        self.config = inner.config
+
+    def reset(self) -> None:
+        self.inner.reset()
+
+    def command(self, pose, twist, goal, obstacles, path=None, *, stop_at_goal=False,
+                moving=None):
+        self.seen.append(moving)
+        return self.inner.command(pose, twist, goal, obstacles, path,
+                                  stop_at_goal=stop_at_goal, moving=moving)
+
+
+def test_moving_keyword_only_with_movers_and_movers_never_reach_the_map():
+    from groundnav.control.dwa import from_scenario
+    from groundnav.navigation.navigator import Navigator
+
+    static = gn.get_scenario("subgoal-12x12")
+    rec = _Recording(from_scenario(static))
+    Navigator(static, local_planner=rec).run()
+    assert rec.seen and all(m is None for m in rec.seen)
+
+    sc = gn.get_scenario("crossing").with_overrides({"navigation.max_time": 6.0})
+    rec = _Recording(from_scenario(sc))
+    nav = Navigator(sc, local_planner=rec)
+    trace = nav.run()
+    assert all(isinstance(m, MovingObstacles) for m in rec.seen)
+    assert max(len(m) for m in rec.seen) >= 2
+    # pedestrians crossed the global path, yet it was never replanned around them
+    assert len(trace.global_paths) == 1 and trace.metrics.replans == 0
+    assert trace.metrics.sensed_unknown == 0
+    assert not any(e.kind == "sensed" for e in trace.events)

@@ -18,10 +18,22 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from groundnav.control.config import FoxGains, PythonRoboticsGains, RosGains, WindowSettings
+from groundnav.control.config import (
+    FoxGains,
+    PredictionSettings,
+    PythonRoboticsGains,
+    RosGains,
+    WindowSettings,
+)
 from groundnav.control.critics import BaseCritic, Critic, CriticContext, Selector
 from groundnav.control.dwa import DWAConfig, DWAPlanner, Evaluation
-from groundnav.control.obstacles import GridObstacles, PointObstacles, as_obstacles
+from groundnav.control.obstacles import (
+    GridObstacles,
+    MovingObstacles,
+    PointObstacles,
+    as_obstacles,
+    predicted_clearance,
+)
 from groundnav.control.presets import Preset, register_objective
 from groundnav.geometry import Pose, Twist
 from groundnav.registry import CONTROLLERS, OBJECTIVES
@@ -38,7 +50,9 @@ __all__ = [
     "FoxGains",
     "GridObstacles",
     "LocalPlanner",
+    "MovingObstacles",
     "PointObstacles",
+    "PredictionSettings",
     "Preset",
     "PythonRoboticsGains",
     "RosGains",
@@ -46,6 +60,7 @@ __all__ = [
     "WindowSettings",
     "as_obstacles",
     "make_controller",
+    "predicted_clearance",
     "register_controller",
     "register_objective",
 ]
@@ -63,6 +78,16 @@ class LocalPlanner(Protocol):
     :class:`~groundnav.control.obstacles.PointObstacles` or
     :class:`~groundnav.control.obstacles.GridObstacles` of what the robot knows, ``path`` the
     rest of the global path ((N, 2) metres) or None.
+
+    Moving obstacles: a controller whose ``command`` takes a ``moving`` keyword receives, in
+    scenarios with ``moving_obstacles``, ``moving=``
+    :class:`~groundnav.control.obstacles.MovingObstacles` (tracked discs: ``positions`` (M, 2),
+    ``velocities`` (M, 2), ``radii`` (M,), ``positions_at(times) -> (T, M, 2)`` seconds ahead,
+    constant velocity) every step; :func:`~groundnav.control.obstacles.predicted_clearance`
+    checks rollouts against it, each step at its own time. Settings:
+    :class:`~groundnav.control.config.PredictionSettings` (``local_planner.params.prediction``,
+    ``prediction_horizon``, ``prediction_inflation_rate``). Controllers without the keyword
+    never see moving obstacles.
     """
 
     def reset(self) -> None:

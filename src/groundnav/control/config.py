@@ -259,7 +259,8 @@ class PredictionSettings:
 
     Examples
     --------
-    >>> PredictionSettings().prediction, PredictionSettings(prediction_horizon=2.0).prediction_horizon
+    >>> p = PredictionSettings(prediction_horizon=2.0)
+    >>> p.prediction, p.prediction_horizon
     (True, 2.0)
     """
 
@@ -317,8 +318,8 @@ class DWAConfig:
     - :class:`WindowSettings`: ``v_resolution``, ``yaw_rate_resolution``, ``dt``,
       ``predict_time``, ``obstacle_range``, ``safety_margin``, ``goal_radius``;
     - :class:`PythonRoboticsGains`, :class:`FoxGains`, :class:`RosGains`: their fields;
-    - :class:`PredictionSettings` (part ``motion_prediction``): ``prediction``, ``prediction_horizon``,
-      ``prediction_inflation_rate`` (moving obstacles).
+    - :class:`PredictionSettings` (part ``motion_prediction``): ``prediction``,
+      ``prediction_horizon``, ``prediction_inflation_rate`` (moving obstacles).
 
     Every flat name reads back as a read-only attribute (``config.max_speed`` is
     ``config.robot_model.limits.max_speed``).
