@@ -44,7 +44,12 @@ import numpy as np
 
 from groundnav.control import LocalPlanner
 from groundnav.control.dwa import DWAConfig, DWAPlanner, arrive_speed
-from groundnav.control.obstacles import GridObstacles, MovingObstacles, PointObstacles
+from groundnav.control.obstacles import (
+    GridObstacles,
+    MovingObstacles,
+    PointObstacles,
+    predicted_clearance,
+)
 from groundnav.errors import NoPathFound, PlanningError
 from groundnav.geometry import Pose, Twist
 from groundnav.grid import OccupancyGrid
@@ -493,18 +498,27 @@ class _Run:
 
         Recovery behaviours (rotate, back up) bypass the controller, so they get this check
         instead: a rectangle turning in place sweeps its corners, a robot backing up cannot see
-        behind.
+        behind. Tracked moving obstacles are checked at their predicted positions.
         """
         world, robot, dt = self.parts.world, self.robot, self.dt
-        p, tw, poses = self.pose, cmd, []
+        p, tw, poses, ends = self.pose, cmd, [], []
         for _ in range(200):
             poses.append(world.motion_poses(p, tw, dt, robot))
             p = robot.step(p, tw, dt)
+            ends.append(p.as_array())
             if tw.v == 0.0 and tw.omega == 0.0:
                 break
             tw = self._limited(tw, Twist(0.0, 0.0))
-        clear = self.local_obs.clearance(np.vstack(poses), robot)
-        return bool(clear.min() > self.parts.safety_margin)
+        clear = float(self.local_obs.clearance(np.vstack(poses), robot).min())
+        if self.movers is not None and len(self.moving):
+            # the tracked movers too, each step at its time (recoveries bypass the controller)
+            rate = float(getattr(getattr(getattr(self.controller, "config", None),
+                                         "motion_prediction", None),
+                                 "prediction_inflation_rate", 0.0))
+            traj = np.asarray(ends)[None]
+            clear = min(clear, float(predicted_clearance(
+                self.moving, self.pose.as_array(), traj, robot, dt, len(ends) * dt, rate)[0]))
+        return bool(clear > self.parts.safety_margin)
 
     # 5. move
     def move(self, cmd: Twist, evaluation: Any, sub: np.ndarray, t0: float) -> None:
