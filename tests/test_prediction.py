@@ -23,8 +23,9 @@ ROBOTS = [RobotModel(KinematicLimits(max_speed=2.0), "circle", radius=0.3),
 
 
 def _dense(mo, pose, traj, robot, dt, horizon, rate, n=200) -> np.ndarray:
-    """Oracle: interpolate each piece between rollout poses (position linearly, yaw linearly)
-    and the discs linearly in time; the clearance of every sample, each disc grown by ``rate``
+    """Oracle: each piece between rollout poses as ``robot.step`` moves: the turn in place at
+    the piece's start (disc where it is then), then the straight drive at the new yaw with the
+    discs moving linearly in time; the clearance of every sample, each disc grown by ``rate``
     times the piece's end time."""
     k, n_t = traj.shape[:2]
     full = np.concatenate([np.broadcast_to(pose, (k, 1, 3)), traj], axis=1)
@@ -34,8 +35,13 @@ def _dense(mo, pose, traj, robot, dt, horizon, rate, n=200) -> np.ndarray:
         if j * dt >= horizon - 1e-9:
             break
         a, b = full[:, j], full[:, j + 1]
-        p = a[:, None, :] + u[None, :, None] * (b - a)[:, None, :]            # (K, n, 3)
-        q = mo.positions_at(dt * (j + u))                                     # (n, M, 2)
+        drive = a[:, None, :] + u[None, :, None] * (b - a)[:, None, :]        # (K, n, 3)
+        drive[..., 2] = b[:, None, 2]
+        turn = np.repeat(a[:, None, :], n, axis=1)
+        turn[..., 2] = a[:, None, 2] + u[None, :] * (b[:, None, 2] - a[:, None, 2])
+        p = np.concatenate([turn, drive], axis=1)                             # (K, 2n, 3)
+        q = np.concatenate([np.repeat(mo.positions_at([dt * j]), n, axis=0),
+                            mo.positions_at(dt * (j + u))])                   # (2n, M, 2)
         rel = q[None] - p[:, :, None, :2]                                     # (K, n, M, 2)
         if robot.shape == "circle":
             d = np.hypot(rel[..., 0], rel[..., 1]) - robot.radius
@@ -64,8 +70,8 @@ def test_predicted_clearance_against_dense_sampling(robot):
         assert np.all(got <= want + 1e-9)  # never optimistic
         if robot.shape == "circle":  # exact for a disc (linear relative motion per piece)
             np.testing.assert_allclose(got, want, atol=2e-3)
-        else:  # a lower bound within the piece's motion
-            assert np.all(want - got <= 0.5 * 2.0 * 3.0 * dt + 0.5)
+        else:  # a lower bound, within half the piece's relative motion (<= 0.5 m here)
+            assert np.all(want - got <= 0.5)
 
 
 def test_positions_at_and_validation():

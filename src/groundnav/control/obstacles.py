@@ -418,6 +418,16 @@ class MovingObstacles:
         return self.positions[None] + t[:, None, None] * self.velocities[None]
 
 
+def _box_sd(rel: np.ndarray, yaw: np.ndarray, hl: float, hw: float) -> np.ndarray:
+    """Signed distance of the points ``rel`` (..., 2), relative to the robot centre, to the
+    footprint box |x| <= hl, |y| <= hw of heading ``yaw`` (broadcast over the last axis)."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    lx = np.abs(c * rel[..., 0] + s * rel[..., 1]) - hl
+    ly = np.abs(c * rel[..., 1] - s * rel[..., 0]) - hw
+    return np.where((lx > 0) | (ly > 0),
+                    np.hypot(np.maximum(lx, 0.0), np.maximum(ly, 0.0)), np.maximum(lx, ly))
+
+
 def predicted_clearance(
     moving: MovingObstacles,
     pose: np.ndarray,
@@ -436,9 +446,12 @@ def predicted_clearance(
     checked against the discs over that piece, each disc's radius grown by
     ``inflation_rate * (t + 1) dt`` (prediction grows less certain). Circle: the relative motion
     of the two centres over a piece is taken as a segment and its exact distance to the origin
-    is used. Rectangle: the smaller signed distance at the two ends minus half the most the
-    distance can change over the piece (the relative displacement plus the yaw change times
-    the circumscribed radius: the distance is 1-Lipschitz in the point), a lower bound.
+    is used. Rectangle (``robot.step``'s model: turn at the piece's start, then drive): the
+    signed distance of the disc centre to the footprint is 1-Lipschitz in the centre's
+    position in the body frame, so over the turn (an arc of length rho |dyaw|, rho its distance
+    from the robot centre; never below rho minus the circumscribed radius) and over the drive
+    (a segment) it is at least the smaller end value minus half the path length: a lower
+    bound.
     Poses past ``steps[i]`` are ignored; with no discs every clearance is ``inf``.
     """
     traj = np.asarray(trajectories, dtype=float)
@@ -465,14 +478,15 @@ def predicted_clearance(
     else:
         hl, hw = 0.5 * robot.length, 0.5 * robot.width
         yaw = full[:, :, 2][:, :, None]
-        c, s = np.cos(yaw), np.sin(yaw)
-        lx = np.abs(c * rel[..., 0] + s * rel[..., 1]) - hl
-        ly = np.abs(c * rel[..., 1] - s * rel[..., 0]) - hw
-        sd = np.where((lx > 0) | (ly > 0),
-                      np.hypot(np.maximum(lx, 0.0), np.maximum(ly, 0.0)), np.maximum(lx, ly))
-        shift = np.hypot(*(b - a).transpose(3, 0, 1, 2))
-        turn = np.abs(np.diff(full[:, :, 2], axis=1))[:, :, None] * robot.footprint_radius
-        dist = np.minimum(sd[:, :-1], sd[:, 1:]) - 0.5 * (shift + turn)
+        y0, y1 = yaw[:, :-1], yaw[:, 1:]
+        sd_a0 = _box_sd(a, y0, hl, hw)          # piece start, before the turn
+        sd_a1 = _box_sd(a, y1, hl, hw)          # piece start, after the turn
+        sd_b = _box_sd(b, y1, hl, hw)           # piece end
+        rho = np.hypot(a[..., 0], a[..., 1])
+        arc = rho * np.abs(y1 - y0)             # how far the disc centre moves in the body frame
+        turning = np.maximum(np.minimum(sd_a0, sd_a1) - 0.5 * arc, rho - robot.footprint_radius)
+        driving = np.minimum(sd_a1, sd_b) - 0.5 * np.hypot(*(b - a).transpose(3, 0, 1, 2))
+        dist = np.minimum(turning, driving)
     clear = (dist - radius[None]).min(axis=2)                   # (K, n_h)
     if steps is not None:
         clear = np.where(np.arange(n_h)[None, :] >= np.asarray(steps)[:, None], np.inf, clear)
