@@ -80,7 +80,12 @@ from groundnav.control.config import (
     WindowSettings,
 )
 from groundnav.control.critics import Critic, CriticContext, Selector, free_arc_distance
-from groundnav.control.obstacles import as_obstacles, trajectory_clearance
+from groundnav.control.obstacles import (
+    MovingObstacles,
+    as_obstacles,
+    predicted_clearance,
+    trajectory_clearance,
+)
 from groundnav.control.presets import make_preset
 from groundnav.control.window import (
     arrival_steps,
@@ -313,6 +318,7 @@ class DWAPlanner:
         path: np.ndarray | None = None,
         *,
         stop_at_goal: bool = False,
+        moving: MovingObstacles | None = None,
     ) -> tuple[Twist, Evaluation]:
         """Best velocity command inside the dynamic window and the evaluation behind it.
 
@@ -334,6 +340,13 @@ class DWAPlanner:
             predicted pose within ``goal_radius`` of the goal (so a goal close to a wall is not
             rejected because the rollout would carry on into the wall after arriving), and the
             "arrive" speed (:func:`arrive_speed`) is preferred.
+        moving : MovingObstacles, optional
+            Tracked moving discs. Each rollout step is checked against their predicted
+            positions at that step's time (:func:`~groundnav.control.obstacles.
+            predicted_clearance`, settings ``config.motion_prediction``), and the clearance
+            every critic reads is the smaller of the static and the predicted one. With
+            ``prediction`` off they are held where they are now. None or empty changes
+            nothing.
 
         Returns
         -------
@@ -365,6 +378,9 @@ class DWAPlanner:
         if self.robot.shape == "rectangle":
             min_clear = np.minimum(min_clear, self._first_step_clearance(obs, state, samples))
         min_clear = min_clear - chord_shortfall(samples[:, 0], win.dt, self.robot)
+        static_clear = min_clear
+        if moving is not None and len(moving):
+            min_clear = np.minimum(min_clear, self._predicted(moving, state, traj, steps))
         if stop_at_goal:
             target = arrive_speed(state, g, lim.max_speed, lim.max_accel, lim.max_yaw_rate)
         else:
@@ -386,6 +402,18 @@ class DWAPlanner:
                 revised = s.select(ctx, cost, chosen)
                 if revised is not None:
                     chosen, reason = revised
+        elif (static_clear is not min_clear
+              and (free := static_clear > win.safety_margin).any()):
+            # only the moving obstacles' predictions rule everything out: braking in their way
+            # lets them run into the robot, so take the statically safe motion that keeps
+            # the most predicted clearance (evasion)
+            stopped = True
+            chosen = int(np.flatnonzero(free)[np.argmax(min_clear[free])])
+            reason = (
+                "no admissible trajectory against the predicted moving obstacles: evading "
+                f"(v={samples[chosen, 0]:.3g} m/s, omega={samples[chosen, 1]:.3g} rad/s, "
+                f"predicted clearance {min_clear[chosen]:.3g} m)"
+            )
         else:
             stopped = True
             chosen = self._safest_stop(samples, min_clear)
@@ -440,6 +468,20 @@ class DWAPlanner:
         if steps is not None:
             tail_clear = np.where(steps < traj.shape[1], np.inf, tail_clear)
         return np.minimum(min_clear, tail_clear)
+    def _predicted(self, moving: MovingObstacles, state: np.ndarray, traj: np.ndarray,
+                   steps: np.ndarray | None) -> np.ndarray:
+        """(K,) clearance of the rollouts against the moving discs (see ``command``)."""
+        if not isinstance(moving, MovingObstacles):
+            raise ConfigError(f"moving must be MovingObstacles or None, got "
+                              f"{type(moving).__name__}")
+        pred = self.config.motion_prediction
+        rate = pred.prediction_inflation_rate
+        if not pred.prediction:  # a snapshot: where they are now, standing still
+            moving = MovingObstacles(moving.positions, np.zeros_like(moving.velocities),
+                                     moving.radii, moving.time, moving.ids)
+            rate = 0.0
+        return predicted_clearance(moving, state, traj, self.robot, self.config.window.dt,
+                                   pred.prediction_horizon, rate, steps)
 
     def _score(self, ctx: CriticContext, traj: np.ndarray) -> dict[str, np.ndarray]:
         """Every critic's (K,) score: prepare all, hard critics first; when nothing passes

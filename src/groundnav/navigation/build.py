@@ -24,6 +24,7 @@ from groundnav.planning.factories import PreferClearance, planning_radius
 from groundnav.planning.planners import AStar, Dijkstra
 from groundnav.robot import RobotModel
 from groundnav.scenarios.scenario import Scenario
+from groundnav.sim.movers import Movers
 from groundnav.sim.sensor import RangeSensor
 from groundnav.sim.world import World
 
@@ -68,6 +69,8 @@ class Parts:
         True when the scenario names no global planner but the controller declares
         ``needs_path``: ``global_planner`` is then :func:`controller_path_planner`'s, the
         navigator hands its path to the controller only (sub-goals stay the final goal).
+    movers : Movers or None
+        The moving discs (``moving_obstacles``), also in ``world``; None when there are none.
     """
 
     robot: RobotModel
@@ -85,6 +88,7 @@ class Parts:
     dt: float
     safety_margin: float
     path_for_controller: bool = False
+    movers: Movers | None = None
 
 
 def map_bounds(scenario: Scenario, pts: np.ndarray, margin: float) -> tuple[float, ...]:
@@ -240,7 +244,8 @@ def build(
         grid, known, file_grid = None, scenario.known_points(), None
     unknown = scenario.unknown_points()
     radius = float(scenario.map.obstacle_radius)
-    world = World(np.vstack([known, unknown]), radius, grid=file_grid)
+    movers = Movers.from_scenario(scenario) if scenario.moving_obstacles else None
+    world = World(np.vstack([known, unknown]), radius, grid=file_grid, movers=movers)
     return Parts(
         robot=scenario.robot.model(),
         grid=grid,
@@ -257,4 +262,5 @@ def build(
         dt=scenario.local_planner.dt,
         safety_margin=_safety_margin(lp),
         path_for_controller=for_controller,
+        movers=movers,
     )
