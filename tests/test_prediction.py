@@ -231,3 +231,30 @@ def test_moving_keyword_only_with_movers_and_movers_never_reach_the_map():
     assert len(trace.global_paths) == 1 and trace.metrics.replans == 0
     assert trace.metrics.sensed_unknown == 0
     assert not any(e.kind == "sensed" for e in trace.events)
+
+
+@pytest.mark.slow
+def test_mppi_prediction_matters_on_the_crossing_scenario():
+    """MPPI drops samples that meet a predicted pedestrian: with prediction it reaches the end
+    of the corridor; with a snapshot of where they stand it runs into them."""
+    outcomes = {True: [], False: []}
+    for prediction in (True, False):
+        for seed in range(3):
+            sc = _crossing(prediction, seed).with_overrides({"local_planner.type": "mppi"})
+            outcomes[prediction].append(gn.run(sc).outcome.value)
+    assert outcomes[True] == ["reached"] * 3, outcomes
+    assert outcomes[False].count("collision") >= 2, outcomes
+
+
+@pytest.mark.slow
+def test_rpp_waits_for_predicted_pedestrians_instead_of_driving_into_them():
+    """RPP brakes when its arc meets a pedestrian's predicted sweep (Nav2's RPP stops for what
+    its collision checker sees; it does not swerve): with prediction no collision happens while
+    the robot moves, without it the robot drives into them."""
+    kinds = {True: [], False: []}
+    for prediction in (True, False):
+        for seed in range(3):
+            sc = _crossing(prediction, seed).with_overrides({"local_planner.type": "rpp"})
+            kinds[prediction].append(gn.run(sc).metrics.collision_kind)
+    assert "robot_moving" not in kinds[True], kinds
+    assert kinds[False].count("robot_moving") >= 2, kinds

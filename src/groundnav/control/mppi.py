@@ -61,7 +61,13 @@ from groundnav.control.mppi_critics import (
     PreferForwardCritic,
 )
 from groundnav.control.mppi_rollout import ObstacleHash, evaluate, pursuit_sequences
-from groundnav.control.obstacles import GridObstacles, PointObstacles, as_obstacles
+from groundnav.control.obstacles import (
+    GridObstacles,
+    MovingObstacles,
+    PointObstacles,
+    as_obstacles,
+    predicted_clearance,
+)
 from groundnav.costmap import Costmap
 from groundnav.errors import ConfigError
 from groundnav.geometry import Pose, Twist
@@ -142,6 +148,13 @@ class MPPIConfig:
     parallel : bool
         Split the samples of the compiled pass over numba's threads: the same result, faster
         on idle cores, slower on oversubscribed ones (a shared machine, parallel sweeps).
+    prediction : bool
+        Check each rollout step against the tracked moving discs' constant-velocity
+        predictions at that step's time (False: against where they are now, standing still).
+    prediction_horizon : float
+        Seconds ahead the predictions are trusted (s, > 0).
+    prediction_inflation_rate : float
+        Growth of a predicted disc's radius per second of prediction (m/s, >= 0).
     """
 
     robot: RobotModel = field(default_factory=RobotModel)
@@ -172,6 +185,9 @@ class MPPIConfig:
     constraint_weight: float = 2.0
     seed: int = 0
     parallel: bool = False
+    prediction: bool = True
+    prediction_horizon: float = 3.0
+    prediction_inflation_rate: float = 0.1
 
     def __post_init__(self) -> None:
         if not isinstance(self.robot, RobotModel):
@@ -198,8 +214,13 @@ class MPPIConfig:
         for name in WEIGHTS:
             put(self, name, _float_in(name, getattr(self, name), 0.0, 1e6))
         put(self, "seed", _int_in("seed", self.seed, 0, 2**63 - 1))
-        if not isinstance(self.parallel, (bool, np.bool_)):
-            raise ConfigError(f"parallel must be true or false, got {self.parallel!r}")
+        for name in ("parallel", "prediction"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise ConfigError(f"{name} must be true or false, got {getattr(self, name)!r}")
+        put(self, "prediction_horizon", _float_in("prediction_horizon", self.prediction_horizon,
+                                                  0.0, 60.0, open_lo=True))
+        put(self, "prediction_inflation_rate",
+            _float_in("prediction_inflation_rate", self.prediction_inflation_rate, 0.0, 100.0))
 
     @property
     def horizon(self) -> float:
@@ -386,10 +407,13 @@ class MPPIPlanner:
         path: np.ndarray | None = None,
         *,
         stop_at_goal: bool = False,
+        moving: MovingObstacles | None = None,
     ) -> tuple[Twist, MPPIEvaluation]:
         """The next command and the evaluation behind it (see the module docstring).
 
         ``stop_at_goal`` (the navigator sets it on the final goal) enables ``arrival_radius``.
+        ``moving``: tracked moving discs; a sample whose rollout comes within ``safety_margin``
+        of their predictions (``prediction*`` settings) is inadmissible.
         Raises ConfigError (one line) for a non-finite or out-of-range pose, twist, goal or
         path, before any work.
         """
@@ -427,6 +451,10 @@ class MPPIPlanner:
         ctx = MPPIContext(state[:3].copy(), route[-1].copy(), route, raw, u, clear, slack, hit,
                           self.robot, cfg.dt, costmap)
         scores, cost = self._score(ctx, traj)
+        if moving is not None and len(moving):
+            ahead = self._predicted(moving, state[:3], traj)
+            scores["moving"] = ahead
+            cost[ahead <= cfg.safety_margin] = np.inf
         admissible = np.isfinite(cost)
         seq, seq_traj, chosen = self._select(state, u, traj, cost, admissible, hashed, goal3)
         stopped = seq is None
@@ -447,6 +475,19 @@ class MPPIPlanner:
         ev = MPPIEvaluation(traj, cost, scores, admissible, seq, seq_traj, chosen, stopped,
                             reason, note)
         return cmd, ev
+
+    def _predicted(self, moving: MovingObstacles, pose: np.ndarray,
+                   traj: np.ndarray) -> np.ndarray:
+        """(K,) clearance of the rollouts against the moving discs' predictions (a snapshot
+        of them standing still when ``prediction`` is off)."""
+        cfg = self.config
+        rate = cfg.prediction_inflation_rate
+        if not cfg.prediction:
+            moving = MovingObstacles(moving.positions, np.zeros_like(moving.velocities),
+                                     moving.radii, moving.time, moving.ids)
+            rate = 0.0
+        return predicted_clearance(moving, pose, traj, self.robot, cfg.dt,
+                                   cfg.prediction_horizon, rate)
 
     def _geom_of(self, hashed: ObstacleHash) -> np.ndarray:
         geom = self._geom.copy()

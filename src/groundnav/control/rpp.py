@@ -47,7 +47,7 @@ import numpy as np
 from numba import njit
 
 from groundnav.control.dwa import _check_goal_path, _check_state
-from groundnav.control.obstacles import as_obstacles
+from groundnav.control.obstacles import MovingObstacles, as_obstacles
 from groundnav.errors import ConfigError
 from groundnav.geometry import Pose, Twist, wrap_angle
 from groundnav.limits import MAX_DISTANCE, MAX_GAIN, MAX_SPEED, MAX_TIME
@@ -80,8 +80,10 @@ _RANGES: dict[str, tuple[float, bool, float, str]] = {
     "collision_time": (0.0, True, MAX_TIME, "s"),
     "safety_margin": (0.0, True, MAX_DISTANCE, "m"),
     "dt": (1e-4, True, 10.0, "s"),
+    "prediction_horizon": (0.0, False, 60.0, "s"),
+    "prediction_inflation_rate": (0.0, True, 100.0, "m/s"),
 }
-_FLAGS = ("velocity_scaled_lookahead", "rotate_to_heading")
+_FLAGS = ("velocity_scaled_lookahead", "rotate_to_heading", "prediction")
 
 
 def lookahead_distance(speed: float, lookahead_time: float, min_lookahead: float,
@@ -191,6 +193,9 @@ class RPPConfig:
     goal_dist_tol: float = 0.25
     collision_time: float = 1.0
     safety_margin: float = 0.0
+    prediction: bool = True
+    prediction_horizon: float = 3.0
+    prediction_inflation_rate: float = 0.1
 
     def __post_init__(self) -> None:
         if not isinstance(self.robot, RobotModel):
@@ -281,13 +286,19 @@ class RPPPlanner:
         path: np.ndarray | None = None,
         *,
         stop_at_goal: bool = True,
+        moving: MovingObstacles | None = None,
     ) -> tuple[Twist, RPPEvaluation]:
         """The command for the next ``dt`` and why (module docstring for the steps).
 
         ``goal`` is (x, y) or (x, y, yaw) (m, rad); ``path`` the (N, 2) path to follow (None:
         the straight line to the goal); ``stop_at_goal`` False when the path end is not where
-        the robot stops (no approach slow-down, no rotation there).
+        the robot stops (no approach slow-down, no rotation there). ``moving``: tracked moving
+        discs; the arc ahead must also keep clear of everywhere each one may be within
+        ``prediction_horizon`` s (its constant-velocity track swept into a capsule, the radius
+        grown by ``prediction_inflation_rate`` per second), else RPP brakes and waits, as Nav2's
+        RPP does for what its collision checker sees.
         """
+        movers = moving if moving is not None and len(moving) else None
         _check_state(pose, twist)
         g, p = _check_goal_path(goal, path)
         cfg = self.config
@@ -300,19 +311,20 @@ class RPPPlanner:
                                       cfg.max_lookahead)
         else:
             look = cfg.max_lookahead
-        ev = self._attempt(pose, twist, _goal_yaw(goal), obs, p, look, stop_at_goal)
+        ev = self._attempt(pose, twist, _goal_yaw(goal), obs, p, look, stop_at_goal, movers)
         if ev.stopped and ev.mode == "track" and look > cfg.min_lookahead:
             # groundnav's addition: a nearer carrot follows the path more tightly, where
             # pursuing the far one would cut a corner into an obstacle
             tight = self._attempt(pose, twist, _goal_yaw(goal), obs, p, cfg.min_lookahead,
-                                  stop_at_goal)
+                                  stop_at_goal, movers)
             if not tight.stopped:
                 ev = dataclasses.replace(tight, reason="tracking the path with the minimum "
                                          "lookahead: the far carrot's arc is blocked")
         return ev.command, ev
 
     def _attempt(self, pose: Pose, twist: Twist, goal_yaw: float | None, obs: Any,
-                 path: np.ndarray, look: float, stop_at_goal: bool) -> RPPEvaluation:
+                 path: np.ndarray, look: float, stop_at_goal: bool,
+                 movers: MovingObstacles | None = None) -> RPPEvaluation:
         """One pass of steps 1-5 with lookahead ``look`` (m)."""
         cfg = self.config
         xy = np.array([pose.x, pose.y])
@@ -345,6 +357,8 @@ class RPPPlanner:
         if horizon > cfg.dt:  # the stop after one step of cmd: braking stays possible next step
             arc = np.vstack([arc, self.arc(pose, cmd, cfg.dt)])
         clear_arc = float(obs.clearance(arc, self.robot, cfg.safety_margin + _STEP + 1.0).min())
+        if movers is not None:
+            clear_arc = min(clear_arc, self._moving_clearance(arc, movers))
         reason = {"track": "tracking the path", "rotate": "rotating to the path",
                   "goal_rotate": "rotating to the goal heading",
                   "goal_stop": "at the path end"}[mode]
@@ -356,6 +370,22 @@ class RPPPlanner:
                   f"{clear_arc:.3g} m of an obstacle: braking")
         return RPPEvaluation(mode, look, carrot, kappa, speeds, arc, clear_arc, brake, True,
                              reason)
+
+    def _moving_clearance(self, arc: np.ndarray, mv: MovingObstacles) -> float:
+        """Least clearance (m) of the arc's poses from the moving discs' swept predictions:
+        the distance from each pose to each capsule (the segment from a disc's position now to
+        where it is predicted ``prediction_horizon`` s on; a point without ``prediction``),
+        less the grown disc radius and the footprint's circumscribed radius (conservative)."""
+        cfg = self.config
+        horizon = cfg.prediction_horizon if cfg.prediction else 0.0
+        a = mv.positions
+        d = mv.velocities * horizon
+        p = arc[:, None, :2] - a[None, :, :]
+        dd = np.maximum((d * d).sum(axis=1), 1e-18)
+        t = np.clip((p * d[None]).sum(axis=2) / dd[None], 0.0, 1.0)
+        gap = np.hypot(*(p - t[..., None] * d[None]).transpose(2, 0, 1))
+        grown = mv.radii + (cfg.prediction_inflation_rate * horizon if cfg.prediction else 0.0)
+        return float((gap - grown[None] - self.robot.footprint_radius).min())
 
     def _regulated_speed(self, kappa: float, clearance: float, rest: float,
                          speeds: dict[str, float]) -> float:
