@@ -88,3 +88,18 @@ def test_cli_bench_dynbarn_json(shared_data: Path, tmp_path: Path):
     bad = CliRunner().invoke(app, ["bench", "dynbarn", "--seed", "-2", "--data", str(barn),
                                    "--out", str(tmp_path / "o")])
     assert bad.exit_code == 2 and bad.stderr.startswith("error:") and "--seed" in bad.stderr
+
+
+def test_dynbarn_takes_a_controller(shared_data, tmp_path) -> None:
+    from typer.testing import CliRunner
+
+    from groundnav.cli import app
+
+    bad = CliRunner().invoke(app, ["bench", "dynbarn", "--controller", "nope", "--out",
+                                   str(tmp_path / "x")])
+    assert bad.exit_code == 2 and "--controller must be one of" in bad.output
+    res = CliRunner().invoke(app, ["bench", "dynbarn", "--controller", "rpp", "--worlds", "0:1",
+                                   "--workers", "1", "--data", str(shared_data / "barn"),
+                                   "--out", str(tmp_path / "d")])
+    assert res.exit_code == 0, res.output
+    assert "dynamic BARN (circle, rpp, seed 0): 1/1 reached" in res.output

@@ -195,6 +195,10 @@ def dynbarn(
         typer.Option("--set", help="Override a scenario key: KEY=VALUE (repeatable), e.g. "
                      "local_planner.params.prediction=false.", show_default=False),
     ] = None,
+    controller: Annotated[
+        str, typer.Option(help="Local planner (a registered controller: dwa, mppi, rpp, ...); "
+                          "the same as --set local_planner.type=NAME.")
+    ] = "dwa",
     oracle_tracks: OracleOpt = False,
     workers: Workers = None,
     executor: ExecutorOpt = "local",
@@ -214,7 +218,14 @@ def dynbarn(
         raise ConfigError(f"--objective must be one of {OBJECTIVES.names()}, got {objective!r}")
     if seed < 0:
         raise ConfigError(f"--seed must be an integer >= 0, got {seed}")
+    if controller not in CONTROLLERS:
+        raise ConfigError(f"--controller must be one of {CONTROLLERS.names()}, "
+                          f"got {controller!r}")
     over = dict(parse_set(s) for s in (set_ or []))
+    if controller != "dwa":
+        over.setdefault("local_planner.type", controller)
+    label = str(over.get("local_planner.type", "dwa"))
+    label = objective if label == "dwa" else label
     if oracle_tracks:
         over["tracking.oracle"] = True
     check_input_path("--data", data)
@@ -233,7 +244,7 @@ def dynbarn(
                                "seed": seed}, default=str))
     else:
         typer.echo(
-            f"dynamic BARN ({robot}, {objective}, seed {seed}): {res.successes}/{res.worlds} "
+            f"dynamic BARN ({robot}, {label}, seed {seed}): {res.successes}/{res.worlds} "
             f"reached ({100 * res.success_rate:.1f} %), {res.moving_collisions} collisions "
             f"while moving, {res.stopped_collisions} while stopped, {res.timeouts} timeouts, "
             f"mean time {res.mean_time:.1f} s, mean score {res.mean_score:.4f}"
