@@ -586,3 +586,20 @@ def test_animation_frames_hold_their_legend_and_title(grid: OccupancyGrid, tmp_p
             assert im.size[0] % 2 == 0 and im.size[1] % 2 == 0
             im.seek(im.n_frames - 1)
             assert _edge_is_blank(np.asarray(im.convert("RGB")))
+
+
+def test_controller_comparison_figure_labels_every_bar() -> None:
+    from groundnav.viz.plot import plot_controller_comparison
+
+    rows = [{"robot": r, "controller": c, "reached": f"{n}/30", "_score": s}
+            for r, c, n, s in [("circle", "dwa (ros)", 30, 0.47), ("circle", "mppi", 30, 0.5),
+                               ("rectangle", "dwa (ros)", 30, 0.49),
+                               ("rectangle", "mppi", 29, 0.45)]]
+    fig = plot_controller_comparison(rows)
+    ax = fig.axes[0]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["dwa (ros)", "mppi"]
+    assert sorted(t.get_text() for t in ax.texts) == ["29/30", "30/30", "30/30", "30/30"]
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["circle", "rectangle"]
+    heights = sorted(round(p.get_height(), 2) for p in ax.patches)
+    assert heights == [0.45, 0.47, 0.49, 0.5]
+    assert ax.get_ylabel() and ax.get_xlabel()

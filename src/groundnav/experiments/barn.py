@@ -338,9 +338,8 @@ def bench_barn(
     (:data:`~groundnav.experiments.execution.DEFAULT_RUN_FN`). Writes ``barn.csv``, ``barn.md``,
     ``barn.png`` (time and score per world) and ``failed/world_<i>.png`` (plot_run) into ``out``.
     With the defaults (circle robot, ``ros`` objective, :data:`BARN_DEFAULTS`) the 150 even
-    worlds give 146/150 reached, 0 collisions, mean score 0.46 (rectangle: 146/150, 0.47; see
-    the README's Results). ``scenario_fn(scenario) -> scenario`` changes each world's
-    scenario before it runs (dynamic BARN adds its movers).
+    worlds give 150/150 reached, 0 collisions, mean score 0.48 (rectangle: 147/150, 0.48; see
+    the README's Results).
     """
     from groundnav.experiments.execution import RunResult, Task, drive, execute
     from groundnav.experiments.executors import check_executor
