@@ -41,6 +41,39 @@ MOVINGAI_OUT = FsPath("bench-movingai")
 BARN_OUT = FsPath("bench-barn")
 DYNBARN_OUT = FsPath("bench-dynbarn")
 
+#: Options ``bench barn`` and ``bench dynbarn`` share.
+WorldsOpt = Annotated[str, typer.Option(help="START:STOP[:STEP] (stop exclusive).")]
+BarnDataOpt = Annotated[
+    FsPath | None, typer.Option(help="Folder with barn_cylinders*.npz and barn_summary*.csv "
+                                "(default: barn/ in $GROUNDNAV_SHARED_DATA, else in the "
+                                "checkout's ../shared/data).", show_default=False)
+]
+RobotOpt = Annotated[str, typer.Option(help="circle or rectangle (Jackal footprint).")]
+SensorRangeOpt = Annotated[float, typer.Option(help="Sensor range (m).")]
+ObjectiveOpt = Annotated[str, typer.Option(help="DWA objective: pythonrobotics, ros or fox1997.")]
+ControllerOpt = Annotated[
+    str, typer.Option(help="Local planner (a registered controller: dwa, mppi, rpp, ...); the "
+                      "same as --set local_planner.type=NAME.")
+]
+
+
+def barn_options(robot: str, objective: str, controller: str,
+                 sets: list[str] | None) -> tuple[dict, str]:
+    """Check the shared BARN options; the overrides (``--set``, then the controller) and the
+    label of what drives (the DWA objective, or the controller's name)."""
+    if robot not in SHAPES:
+        raise ConfigError(f"--robot must be one of {list(SHAPES)}, got {robot!r}")
+    if objective not in OBJECTIVES:
+        raise ConfigError(f"--objective must be one of {OBJECTIVES.names()}, got {objective!r}")
+    if controller not in CONTROLLERS:
+        raise ConfigError(f"--controller must be one of {CONTROLLERS.names()}, "
+                          f"got {controller!r}")
+    over = dict(parse_set(x) for x in (sets or []))
+    if controller != "dwa":
+        over.setdefault("local_planner.type", controller)
+    label = str(over.get("local_planner.type", "dwa"))
+    return over, objective if label == "dwa" else label
+
 
 
 @app.command("movingai")
@@ -87,25 +120,12 @@ def movingai(
 @app.command("barn")
 @clean_errors
 def barn(
-    worlds: Annotated[
-        str, typer.Option(help="START:STOP[:STEP] (stop exclusive).")
-    ] = "0:300:2",
-    data: Annotated[
-        FsPath | None, typer.Option(help="Folder with barn_cylinders*.npz and barn_summary*.csv "
-                                    "(default: barn/ in $GROUNDNAV_SHARED_DATA, else in the "
-                                    "checkout's ../shared/data).", show_default=False)
-    ] = None,
-    robot: Annotated[str, typer.Option(help="circle or rectangle (Jackal footprint).")] = (
-        "circle"
-    ),
-    sensor_range: Annotated[float, typer.Option(help="Sensor range (m).")] = 5.0,
-    objective: Annotated[
-        str, typer.Option(help="DWA objective: pythonrobotics, ros or fox1997.")
-    ] = "ros",
-    controller: Annotated[
-        str, typer.Option(help="Local planner (a registered controller: dwa, mppi, ...); "
-                          "the same as --set local_planner.type=NAME.")
-    ] = "dwa",
+    worlds: WorldsOpt = "0:300:2",
+    data: BarnDataOpt = None,
+    robot: RobotOpt = "circle",
+    sensor_range: SensorRangeOpt = 5.0,
+    objective: ObjectiveOpt = "ros",
+    controller: ControllerOpt = "dwa",
     set_: Annotated[
         list[str] | None,
         typer.Option("--set", help="Override a BARN scenario key: KEY=VALUE (repeatable).",
@@ -122,18 +142,7 @@ def barn(
     Exits 1 when some worlds' runs failed (outcome ``error``), after writing everything."""
     from groundnav.experiments.barn import bench_barn
 
-    if robot not in SHAPES:
-        raise ConfigError(f"--robot must be one of {list(SHAPES)}, got {robot!r}")
-    if objective not in OBJECTIVES:
-        raise ConfigError(f"--objective must be one of {OBJECTIVES.names()}, got {objective!r}")
-    if controller not in CONTROLLERS:
-        raise ConfigError(f"--controller must be one of {CONTROLLERS.names()}, "
-                          f"got {controller!r}")
-    over = dict(parse_set(s) for s in (set_ or []))
-    if controller != "dwa":
-        over.setdefault("local_planner.type", controller)
-    label = str(over.get("local_planner.type", "dwa"))
-    label = objective if label == "dwa" else label
+    over, label = barn_options(robot, objective, controller, set_)
     check_input_path("--data", data)
     check_output_path("--out", out, "folder")
     with progress_bar("bench barn", not as_json) as cb:
@@ -174,31 +183,18 @@ OracleOpt = Annotated[
 @app.command("dynbarn")
 @clean_errors
 def dynbarn(
-    worlds: Annotated[
-        str, typer.Option(help="START:STOP[:STEP] (stop exclusive).")
-    ] = "0:300:2",
-    data: Annotated[
-        FsPath | None, typer.Option(help="Folder with barn_cylinders*.npz and barn_summary*.csv "
-                                    "(default: barn/ in $GROUNDNAV_SHARED_DATA, else in the "
-                                    "checkout's ../shared/data).", show_default=False)
-    ] = None,
-    robot: Annotated[str, typer.Option(help="circle or rectangle (Jackal footprint).")] = (
-        "circle"
-    ),
+    worlds: WorldsOpt = "0:300:2",
+    data: BarnDataOpt = None,
+    robot: RobotOpt = "circle",
     seed: Annotated[int, typer.Option(help="Seed of the moving cylinders (per world).")] = 0,
-    sensor_range: Annotated[float, typer.Option(help="Sensor range (m).")] = 5.0,
-    objective: Annotated[
-        str, typer.Option(help="DWA objective: pythonrobotics, ros or fox1997.")
-    ] = "ros",
+    sensor_range: SensorRangeOpt = 5.0,
+    objective: ObjectiveOpt = "ros",
     set_: Annotated[
         list[str] | None,
         typer.Option("--set", help="Override a scenario key: KEY=VALUE (repeatable), e.g. "
                      "local_planner.params.prediction=false.", show_default=False),
     ] = None,
-    controller: Annotated[
-        str, typer.Option(help="Local planner (a registered controller: dwa, mppi, rpp, ...); "
-                          "the same as --set local_planner.type=NAME.")
-    ] = "dwa",
+    controller: ControllerOpt = "dwa",
     oracle_tracks: OracleOpt = False,
     workers: Workers = None,
     executor: ExecutorOpt = "local",
@@ -212,20 +208,9 @@ def dynbarn(
     mean time and score; exits 1 when some worlds' runs failed (outcome ``error``)."""
     from groundnav.experiments.dynbarn import bench_dynbarn
 
-    if robot not in SHAPES:
-        raise ConfigError(f"--robot must be one of {list(SHAPES)}, got {robot!r}")
-    if objective not in OBJECTIVES:
-        raise ConfigError(f"--objective must be one of {OBJECTIVES.names()}, got {objective!r}")
     if seed < 0:
         raise ConfigError(f"--seed must be an integer >= 0, got {seed}")
-    if controller not in CONTROLLERS:
-        raise ConfigError(f"--controller must be one of {CONTROLLERS.names()}, "
-                          f"got {controller!r}")
-    over = dict(parse_set(s) for s in (set_ or []))
-    if controller != "dwa":
-        over.setdefault("local_planner.type", controller)
-    label = str(over.get("local_planner.type", "dwa"))
-    label = objective if label == "dwa" else label
+    over, label = barn_options(robot, objective, controller, set_)
     if oracle_tracks:
         over["tracking.oracle"] = True
     check_input_path("--data", data)

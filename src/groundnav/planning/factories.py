@@ -192,6 +192,14 @@ def dijkstra(scenario: Scenario) -> Dijkstra | PreferClearance | Smoothed:
     return _wrap(base, scenario)
 
 
+def _optimal(cls: type[GridPlanner], scenario: Scenario) -> GridPlanner:
+    """A weightless grid planner from ``global_planner``; its refusals name the section."""
+    try:
+        return cls(robot_radius=planning_radius(scenario), **_options(scenario))
+    except ConfigError as exc:
+        raise ConfigError(f"global_planner.{exc}") from None
+
+
 def dstar_lite(scenario: Scenario) -> DStarLitePlanner | PreferClearance:
     """D* Lite (one-shot) with ``global_planner.connectivity`` and ``corner_cutting``.
 
@@ -211,11 +219,7 @@ def dstar_lite(scenario: Scenario) -> DStarLitePlanner | PreferClearance:
     >>> dstar_lite(get_scenario("subgoal-12x12"))
     DStarLitePlanner(connectivity=8, corner_cutting=False, robot_radius=0.5)
     """
-    try:
-        base = DStarLitePlanner(robot_radius=planning_radius(scenario), **_options(scenario))
-    except ConfigError as exc:
-        raise ConfigError(f"global_planner.{exc}") from None
-    return _wrap(base, scenario)
+    return _wrap(_optimal(DStarLitePlanner, scenario), scenario)
 
 
 def jps(scenario: Scenario) -> JPS | PreferClearance:
@@ -242,11 +246,7 @@ def jps(scenario: Scenario) -> JPS | PreferClearance:
     >>> jps(get_scenario("subgoal-12x12"))
     JPS(connectivity=8, corner_cutting=False, robot_radius=0.5)
     """
-    try:
-        base = JPS(robot_radius=planning_radius(scenario), **_options(scenario))
-    except ConfigError as exc:
-        raise ConfigError(f"global_planner.{exc}") from None
-    return _wrap(base, scenario)
+    return _wrap(_optimal(JPS, scenario), scenario)
 
 
 def _no_costs(scenario: Scenario, name: str) -> None:
