@@ -75,19 +75,33 @@ class ObstacleHash:
 
 
 @njit(cache=True, inline="always")
-def _clearance(px, py, c, s, ox, oy, start, hp, bounds, circle, rad, hl, hw, obs_r,
-               reach, cutoff):  # pragma: no cover - compiled
-    """Footprint clearance (m) of one pose to the hashed discs, at most ``cutoff``."""
+def _rect_distance(dx, dy, c, s, hl, hw):  # pragma: no cover - compiled
+    """Signed distance (m) from a box (half sizes hl, hw, heading (c, s)) centred at the
+    origin to the point (dx, dy)."""
+    lx = abs(c * dx + s * dy) - hl
+    ly = abs(-s * dx + c * dy) - hw
+    if lx > 0.0 or ly > 0.0:
+        return math.sqrt(max(lx, 0.0) ** 2 + max(ly, 0.0) ** 2)
+    return max(lx, ly)
+
+
+@njit(cache=True, inline="always")
+def _clearance2(px, py, c, s, c2, s2, two, ox, oy, start, hp, bounds, circle, rad, hl, hw,
+                obs_r, reach, cutoff):  # pragma: no cover - compiled
+    """Footprint clearance (m) of the pose at (px, py) with heading (c, s), at most
+    ``cutoff``; with ``two``, also with heading (c2, s2) from the same pass over the hash (a
+    rectangle turning in place). Returns both (the second = cutoff without ``two``)."""
     if px < bounds[0] or py < bounds[1] or px > bounds[2] or py > bounds[3]:
-        return -np.inf
+        return -np.inf, -np.inf
     x_lo, y_lo, inv, nx, ny = hp[0], hp[1], hp[2], int(hp[3]), int(hp[4])
     cx0 = max(int(math.floor((px - reach - x_lo) * inv)), 0)
     cx1 = min(int(math.floor((px + reach - x_lo) * inv)), nx - 1)
     cy0 = max(int(math.floor((py - reach - y_lo) * inv)), 0)
     cy1 = min(int(math.floor((py + reach - y_lo) * inv)), ny - 1)
     best = cutoff
+    best2 = cutoff
     if cx0 > cx1:
-        return best
+        return best, best2
     reach2 = reach * reach
     for cy in range(cy0, cy1 + 1):
         row = cy * nx
@@ -100,16 +114,23 @@ def _clearance(px, py, c, s, ox, oy, start, hp, bounds, circle, rad, hl, hw, obs
             if circle:
                 d = math.sqrt(d2) - rad
             else:
-                lx = abs(c * dx + s * dy) - hl
-                ly = abs(-s * dx + c * dy) - hw
-                if lx > 0.0 or ly > 0.0:
-                    d = math.sqrt(max(lx, 0.0) ** 2 + max(ly, 0.0) ** 2)
-                else:
-                    d = max(lx, ly)
+                d = _rect_distance(dx, dy, c, s, hl, hw)
+                if two:
+                    d_2 = _rect_distance(dx, dy, c2, s2, hl, hw) - obs_r
+                    if d_2 < best2:
+                        best2 = d_2
             d -= obs_r
             if d < best:
                 best = d
-    return best
+    return best, best2
+
+
+@njit(cache=True, inline="always")
+def _clearance(px, py, c, s, ox, oy, start, hp, bounds, circle, rad, hl, hw, obs_r,
+               reach, cutoff):  # pragma: no cover - compiled
+    """Footprint clearance (m) of one pose to the hashed discs, at most ``cutoff``."""
+    return _clearance2(px, py, c, s, c, s, False, ox, oy, start, hp, bounds, circle, rad, hl,
+                       hw, obs_r, reach, cutoff)[0]
 
 
 @njit(cache=True, inline="always")
@@ -126,27 +147,33 @@ def _clip(u, prev, lo, hi, step):  # pragma: no cover - compiled
 @njit(cache=True, inline="always")
 def _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goal, cutoff,
             c0, u, traj, clear, slack, hit):  # pragma: no cover - compiled
-    """Clip, roll out and check sample ``k`` (see :func:`evaluate`)."""
+    """Clip, roll out and check sample ``k`` (see :func:`evaluate`).
+
+    The controls are clipped one step ahead, so that for a rectangle the clearance after step
+    t (heading yaw_t+1) and the one before the turn of step t+1 (same position, heading
+    yaw_t+2) come from one pass over the hash."""
     n_t = raw.shape[1]
     circle = geom[0] == 0.0
     rad, hl, hw, fp_r, obs_r = geom[1], geom[2], geom[3], geom[4], geom[5]
     reach = fp_r + obs_r + cutoff
     length = 2.0 * hl
     x, y, yaw = state[0], state[1], state[2]
-    v_prev, w_prev = state[3], state[4]
     c_prev = c0
     m_prev = 0.0  # the current pose needs no safety margin
     worst = np.inf
     arrived = False
     first = n_t
+    v = _clip(raw[k, 0, 0], state[3], lim[0], lim[1], lim[3] * dt)
+    w = _clip(raw[k, 0, 1], state[4], -lim[2], lim[2], lim[4] * dt)
+    yaw_new = yaw + w * dt
+    cn, sn = math.cos(yaw_new), math.sin(yaw_new)
+    ci = 0.0
+    if not circle:
+        ci = _clearance(x, y, cn, sn, ox, oy, start, hp, bounds, circle, rad, hl, hw, obs_r,
+                        reach, cutoff)
     for t in range(n_t):
-        v = _clip(raw[k, t, 0], v_prev, lim[0], lim[1], lim[3] * dt)
-        w = _clip(raw[k, t, 1], w_prev, -lim[2], lim[2], lim[4] * dt)
         u[k, t, 0] = v
         u[k, t, 1] = w
-        v_prev, w_prev = v, w
-        yaw_new = yaw + w * dt
-        cn, sn = math.cos(yaw_new), math.sin(yaw_new)
         if circle:
             half = 0.5 * abs(v) * dt
             short = rad - math.sqrt(rad * rad - half * half) if half < rad else half
@@ -157,16 +184,21 @@ def _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goa
             need_prev = m_prev + rot
             need_new = margin if abs(v) * dt <= length else margin + 0.5 * abs(v) * dt
             if not arrived:
-                ci = _clearance(x, y, cn, sn, ox, oy, start, hp, bounds, circle, rad, hl,
-                                hw, obs_r, reach, cutoff)
                 worst = min(worst, ci - margin - rot)
         if not arrived:
             worst = min(worst, c_prev - need_prev)
         x += v * cn * dt
         y += v * sn * dt
         yaw = yaw_new
-        cc = _clearance(x, y, cn, sn, ox, oy, start, hp, bounds, circle, rad, hl, hw,
-                        obs_r, reach, cutoff)
+        more = t + 1 < n_t
+        c_now, s_now = cn, sn
+        if more:
+            v = _clip(raw[k, t + 1, 0], v, lim[0], lim[1], lim[3] * dt)
+            w = _clip(raw[k, t + 1, 1], w, -lim[2], lim[2], lim[4] * dt)
+            yaw_new = yaw + w * dt
+            cn, sn = math.cos(yaw_new), math.sin(yaw_new)
+        cc, ci = _clearance2(x, y, c_now, s_now, cn, sn, more and not circle, ox, oy, start,
+                             hp, bounds, circle, rad, hl, hw, obs_r, reach, cutoff)
         traj[k, t, 0] = x
         traj[k, t, 1] = y
         traj[k, t, 2] = yaw
