@@ -23,6 +23,7 @@ from groundnav.control.mppi_critics import (
     PathAlignCritic,
     PathFollowCritic,
     PreferForwardCritic,
+    _pairwise_sum,
     local_path,
 )
 from groundnav.control.mppi_rollout import (
@@ -129,6 +130,38 @@ def test_prefer_forward_and_constraint_by_hand():
     raw = controls + np.array([[[0.2, -0.1], [0.0, 0.0], [0.0, 0.3]]])
     out = scored(ConstraintCritic(), traj, controls=controls, raw=raw)
     assert out[0] == pytest.approx((0.3 + 0.3) * 0.1)
+
+
+@pytest.mark.parametrize("n", [*range(0, 40), 127, 128, 129, 255, 256, 1000, 4099])
+def test_compiled_sum_is_numpys_sum_bit_for_bit(n):
+    x = np.random.default_rng(n).standard_normal(n) * 10.0 ** np.linspace(-6, 6, n)
+    assert _pairwise_sum(x, 0, n) == x.sum()
+
+
+def test_compiled_critics_equal_the_numpy_formulas():
+    rng = np.random.default_rng(5)
+    k, n_t, dt = 50, 30, 0.1
+    traj = rng.uniform(-2, 2, (k, n_t, 3))
+    clear = rng.uniform(-0.1, 0.5, (k, n_t))
+    hit = rng.integers(0, n_t + 1, k)
+    controls = rng.uniform(-1, 1, (k, n_t, 2))
+    raw = controls + rng.normal(0, 0.3, (k, n_t, 2))
+    kw = {"clearance": clear, "hit": hit, "raw": raw, "controls": controls}
+    late = (n_t - hit) / n_t
+    rep = np.maximum(0.0, 1.0 - np.maximum(clear, 0.0) / 0.3).mean(axis=1)
+    want = rep + np.where(hit < n_t, 20.0 * late * late, 0.0)
+    want[hit == 0] = np.inf
+    np.testing.assert_array_equal(scored(ObstacleCritic(1.0, 0.3, 20.0), traj, **kw), want)
+    c = np.maximum(clear, 0.0)
+    want = np.where(c <= 0.3, np.exp(-3.0 * c), 0.0).mean(axis=1)
+    np.testing.assert_array_equal(scored(CostCritic(1.0, 0.55, 3.0), traj, **kw), want)
+    want = np.hypot(traj[:, :, 0] - 1.0, traj[:, :, 1]).mean(axis=1)
+    got = scored(GoalCritic(threshold=20.0), traj, goal=(1.0, 0.0), **kw)
+    np.testing.assert_array_equal(got, want)
+    want = np.maximum(-controls[:, :, 0], 0.0).sum(axis=1) * dt
+    np.testing.assert_array_equal(scored(PreferForwardCritic(), traj, **kw), want)
+    want = np.abs(raw - controls).sum(axis=(1, 2)) * dt
+    np.testing.assert_array_equal(scored(ConstraintCritic(), traj, **kw), want)
 
 
 def test_local_path_cut_and_resampled():

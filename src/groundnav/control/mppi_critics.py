@@ -6,6 +6,11 @@ CostCritic, PathFollowCritic, PathAlignCritic, GoalCritic, GoalAngleCritic, Pref
 ConstraintCritic), re-implemented from their documented behaviour, not copied; where groundnav's
 data differs (goals without a yaw, point obstacles next to grids) the critic says how.
 
+The per-pose arithmetic of the critics that run every step is compiled (numba), one pass over
+(K, T) without temporaries; the sums reproduce NumPy's pairwise summation, so the scores are the
+same numbers NumPy's ``mean`` / ``sum`` gives (the cost critic's ``exp`` stays in NumPy: its SIMD
+``exp`` differs from libm's in the last bit).
+
 Lifecycle as DWA's critics (:mod:`groundnav.control.critics`): ``prepare(context)`` once per
 control step, ``score(trajectories) -> (K,)`` unweighted, ``inf`` = inadmissible, ``debrief``
 after the choice and ``reset()`` between runs. The controller multiplies by ``weight`` (an
@@ -19,8 +24,10 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
+from numba import njit
 
 from groundnav.control.mppi_rollout import polyline_distance
+from groundnav.control.window import kernel_array
 from groundnav.costmap import INSCRIBED, MAX_NON_LETHAL, Costmap
 from groundnav.robot import RobotModel
 
@@ -37,6 +44,145 @@ __all__ = [
     "PreferForwardCritic",
     "local_path",
 ]
+
+
+@njit(cache=True)
+def _block_sum(a, lo, n):  # pragma: no cover - compiled
+    """NumPy's sum of a[lo:lo+n] for n <= 128: sequential below 8, else eight running sums."""
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += a[lo + i]
+        return res
+    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+    m = n - n % 8
+    for i in range(lo + 8, lo + m, 8):
+        r0 += a[i]
+        r1 += a[i + 1]
+        r2 += a[i + 2]
+        r3 += a[i + 3]
+        r4 += a[i + 4]
+        r5 += a[i + 5]
+        r6 += a[i + 6]
+        r7 += a[i + 7]
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    for i in range(lo + m, lo + n):
+        res += a[i]
+    return res
+
+
+@njit(cache=True)
+def _pairwise_sum(a, lo, n):  # pragma: no cover - compiled
+    """Sum of a[lo:lo+n] in NumPy's order (``pairwise_sum`` in its ``loops_utils``: blocks of
+    at most 128, halves beyond), so a compiled mean equals NumPy's; the halving runs on an
+    explicit stack (numba's cache does not take recursive functions)."""
+    if n <= 128:
+        return _block_sum(a, lo, n)
+    todo_lo = np.empty(128, dtype=np.int64)
+    todo_n = np.empty(128, dtype=np.int64)
+    todo_joined = np.empty(128, dtype=np.bool_)
+    vals = np.empty(128)
+    top, nv = 1, 0
+    todo_lo[0], todo_n[0], todo_joined[0] = lo, n, False
+    while top > 0:
+        top -= 1
+        b_lo, b_n, joined = todo_lo[top], todo_n[top], todo_joined[top]
+        if b_n <= 128:
+            vals[nv] = _block_sum(a, b_lo, b_n)
+            nv += 1
+        elif joined:
+            vals[nv - 2] = vals[nv - 2] + vals[nv - 1]
+            nv -= 1
+        else:
+            n2 = b_n // 2
+            n2 -= n2 % 8
+            todo_lo[top], todo_n[top], todo_joined[top] = b_lo, b_n, True
+            todo_lo[top + 1], todo_n[top + 1], todo_joined[top + 1] = b_lo + n2, b_n - n2, False
+            todo_lo[top + 2], todo_n[top + 2], todo_joined[top + 2] = b_lo, n2, False
+            top += 3
+    return vals[0]
+
+
+@njit(cache=True)
+def _obstacle_scores(clear, hit, repulsion, collision):  # pragma: no cover - compiled
+    k_n, n_t = clear.shape
+    out = np.empty(k_n)
+    row = np.empty(n_t)
+    for k in range(k_n):
+        for t in range(n_t):
+            row[t] = max(0.0, 1.0 - max(clear[k, t], 0.0) / repulsion)
+        m = _pairwise_sum(row, 0, n_t) / n_t
+        if hit[k] < n_t:
+            late = (n_t - hit[k]) / n_t
+            m += collision * late * late
+        out[k] = np.inf if hit[k] == 0 else m
+    return out
+
+
+@njit(cache=True)
+def _cost_arguments(clear, span, scale):  # pragma: no cover - compiled
+    """Flat indices of the poses with clearance <= span and their exp arguments."""
+    flat = clear.ravel()
+    idx = np.empty(flat.size, dtype=np.int64)
+    arg = np.empty(flat.size)
+    n = 0
+    for i in range(flat.size):
+        c = max(flat[i], 0.0)
+        if c <= span:
+            idx[n] = i
+            arg[n] = -scale * c
+            n += 1
+    return idx[:n], arg[:n]
+
+
+@njit(cache=True)
+def _scatter_means(shape_k, n_t, idx, val):  # pragma: no cover - compiled
+    """Row means of a (K, T) array that is ``val`` at the flat ``idx`` and 0 elsewhere."""
+    full = np.zeros(shape_k * n_t)
+    for i in range(idx.size):
+        full[idx[i]] = val[i]
+    out = np.empty(shape_k)
+    for k in range(shape_k):
+        out[k] = _pairwise_sum(full, k * n_t, n_t) / n_t
+    return out
+
+
+@njit(cache=True)
+def _point_distance_means(traj, tx, ty):  # pragma: no cover - compiled
+    k_n, n_t = traj.shape[0], traj.shape[1]
+    out = np.empty(k_n)
+    row = np.empty(n_t)
+    for k in range(k_n):
+        for t in range(n_t):
+            row[t] = math.hypot(traj[k, t, 0] - tx, traj[k, t, 1] - ty)
+        out[k] = _pairwise_sum(row, 0, n_t) / n_t
+    return out
+
+
+@njit(cache=True)
+def _reverse_sums(controls, dt):  # pragma: no cover - compiled
+    k_n, n_t = controls.shape[0], controls.shape[1]
+    out = np.empty(k_n)
+    row = np.empty(n_t)
+    for k in range(k_n):
+        for t in range(n_t):
+            row[t] = max(-controls[k, t, 0], 0.0)
+        out[k] = _pairwise_sum(row, 0, n_t) * dt
+    return out
+
+
+@njit(cache=True)
+def _excess_sums(raw, controls, dt):  # pragma: no cover - compiled
+    k_n, n = raw.shape[0], raw.shape[1] * raw.shape[2]
+    out = np.empty(k_n)
+    row = np.empty(n)
+    for k in range(k_n):
+        for t in range(raw.shape[1]):
+            for j in range(raw.shape[2]):
+                row[t * raw.shape[2] + j] = abs(raw[k, t, j] - controls[k, t, j])
+        out[k] = _pairwise_sum(row, 0, n) * dt
+    return out
 
 
 @dataclass
@@ -137,13 +283,8 @@ class ObstacleCritic(MPPICritic):
 
     def score(self, trajectories: np.ndarray) -> np.ndarray:
         ctx = self.ctx
-        n_t = trajectories.shape[1]
-        rep = np.maximum(0.0, 1.0 - np.maximum(ctx.clearance, 0.0) / self.repulsion_distance)
-        out = rep.mean(axis=1)
-        late = (n_t - ctx.hit) / n_t
-        out += np.where(ctx.hit < n_t, self.collision_cost * late * late, 0.0)
-        out[ctx.hit == 0] = np.inf
-        return out
+        return _obstacle_scores(kernel_array(ctx.clearance), kernel_array(ctx.hit, np.int64),
+                                self.repulsion_distance, self.collision_cost)
 
 
 class CostCritic(MPPICritic):
@@ -170,8 +311,9 @@ class CostCritic(MPPICritic):
             cost = np.where(c >= INSCRIBED, 1.0, c / MAX_NON_LETHAL)
         else:
             span = self.inflation_radius - ctx.robot.inscribed_radius
-            c = np.maximum(ctx.clearance, 0.0)
-            cost = np.where(c <= span, np.exp(-self.cost_scaling_factor * c), 0.0)
+            clear = kernel_array(ctx.clearance)
+            idx, arg = _cost_arguments(clear, span, self.cost_scaling_factor)
+            return _scatter_means(clear.shape[0], clear.shape[1], idx, np.exp(arg))
         return cost.mean(axis=1)
 
 
@@ -220,8 +362,8 @@ class PathFollowCritic(MPPICritic):
     def score(self, trajectories: np.ndarray) -> np.ndarray:
         if self.ctx.goal_distance <= self.goal_threshold:
             return np.zeros(len(trajectories))
-        xy = trajectories[:, :, :2]
-        return np.hypot(xy[:, :, 0] - self.target[0], xy[:, :, 1] - self.target[1]).mean(axis=1)
+        return _point_distance_means(kernel_array(trajectories), float(self.target[0]),
+                                     float(self.target[1]))
 
 
 class PathAlignCritic(MPPICritic):
@@ -265,8 +407,8 @@ class GoalCritic(MPPICritic):
         ctx = self.ctx
         if ctx.goal_distance > self.threshold:
             return np.zeros(len(trajectories))
-        g = ctx.goal
-        return np.hypot(trajectories[:, :, 0] - g[0], trajectories[:, :, 1] - g[1]).mean(axis=1)
+        return _point_distance_means(kernel_array(trajectories), float(ctx.goal[0]),
+                                     float(ctx.goal[1]))
 
 
 class GoalAngleCritic(MPPICritic):
@@ -304,7 +446,7 @@ class PreferForwardCritic(MPPICritic):
 
     def score(self, trajectories: np.ndarray) -> np.ndarray:
         ctx = self.ctx
-        return np.maximum(-ctx.controls[:, :, 0], 0.0).sum(axis=1) * ctx.dt
+        return _reverse_sums(kernel_array(ctx.controls), float(ctx.dt))
 
 
 class ConstraintCritic(MPPICritic):
@@ -318,4 +460,4 @@ class ConstraintCritic(MPPICritic):
 
     def score(self, trajectories: np.ndarray) -> np.ndarray:
         ctx = self.ctx
-        return np.abs(ctx.raw - ctx.controls).sum(axis=(1, 2)) * ctx.dt
+        return _excess_sums(kernel_array(ctx.raw), kernel_array(ctx.controls), float(ctx.dt))
