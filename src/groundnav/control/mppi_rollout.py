@@ -156,6 +156,8 @@ def _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goa
     circle = geom[0] == 0.0
     rad, hl, hw, fp_r, obs_r = geom[1], geom[2], geom[3], geom[4], geom[5]
     reach = fp_r + obs_r + cutoff
+    reach2 = reach * reach
+    x_lo, y_lo, inv, nx, ny = hp[0], hp[1], hp[2], int(hp[3]), int(hp[4])
     length = 2.0 * hl
     x, y, yaw = state[0], state[1], state[2]
     c_prev = c0
@@ -197,8 +199,39 @@ def _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goa
             w = _clip(raw[k, t + 1, 1], w, -lim[2], lim[2], lim[4] * dt)
             yaw_new = yaw + w * dt
             cn, sn = math.cos(yaw_new), math.sin(yaw_new)
-        cc, ci = _clearance2(x, y, c_now, s_now, cn, sn, more and not circle, ox, oy, start,
-                             hp, bounds, circle, rad, hl, hw, obs_r, reach, cutoff)
+        # _clearance2(x, y, c_now, s_now, cn, sn, more and not circle, ...) written out: as an
+        # inlined call (numba's inline="always", array arguments) it cost twice the whole pass
+        cc = cutoff
+        ci = cutoff
+        two = more and not circle
+        if x < bounds[0] or y < bounds[1] or x > bounds[2] or y > bounds[3]:
+            cc = -np.inf
+            ci = -np.inf
+        else:
+            cx0 = max(int(math.floor((x - reach - x_lo) * inv)), 0)
+            cx1 = min(int(math.floor((x + reach - x_lo) * inv)), nx - 1)
+            cy0 = max(int(math.floor((y - reach - y_lo) * inv)), 0)
+            cy1 = min(int(math.floor((y + reach - y_lo) * inv)), ny - 1)
+            if cx0 <= cx1:
+                for cy in range(cy0, cy1 + 1):
+                    row = cy * nx
+                    for j in range(start[row + cx0], start[row + cx1 + 1]):
+                        dx = ox[j] - x
+                        dy = oy[j] - y
+                        d2 = dx * dx + dy * dy
+                        if d2 >= reach2:
+                            continue
+                        if circle:
+                            d = math.sqrt(d2) - rad
+                        else:
+                            d = _rect_distance(dx, dy, c_now, s_now, hl, hw)
+                            if two:
+                                d_2 = _rect_distance(dx, dy, cn, sn, hl, hw) - obs_r
+                                if d_2 < ci:
+                                    ci = d_2
+                        d -= obs_r
+                        if d < cc:
+                            cc = d
         traj[k, t, 0] = x
         traj[k, t, 1] = y
         traj[k, t, 2] = yaw
