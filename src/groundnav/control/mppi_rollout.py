@@ -86,22 +86,19 @@ def _rect_distance(dx, dy, c, s, hl, hw):  # pragma: no cover - compiled
 
 
 @njit(cache=True, inline="always")
-def _clearance2(px, py, c, s, c2, s2, two, ox, oy, start, hp, bounds, circle, rad, hl, hw,
-                obs_r, reach, cutoff):  # pragma: no cover - compiled
-    """Footprint clearance (m) of the pose at (px, py) with heading (c, s), at most
-    ``cutoff``; with ``two``, also with heading (c2, s2) from the same pass over the hash (a
-    rectangle turning in place). Returns both (the second = cutoff without ``two``)."""
+def _clearance(px, py, c, s, ox, oy, start, hp, bounds, circle, rad, hl, hw, obs_r,
+               reach, cutoff):  # pragma: no cover - compiled
+    """Footprint clearance (m) of one pose to the hashed discs, at most ``cutoff``."""
     if px < bounds[0] or py < bounds[1] or px > bounds[2] or py > bounds[3]:
-        return -np.inf, -np.inf
+        return -np.inf
     x_lo, y_lo, inv, nx, ny = hp[0], hp[1], hp[2], int(hp[3]), int(hp[4])
     cx0 = max(int(math.floor((px - reach - x_lo) * inv)), 0)
     cx1 = min(int(math.floor((px + reach - x_lo) * inv)), nx - 1)
     cy0 = max(int(math.floor((py - reach - y_lo) * inv)), 0)
     cy1 = min(int(math.floor((py + reach - y_lo) * inv)), ny - 1)
     best = cutoff
-    best2 = cutoff
     if cx0 > cx1:
-        return best, best2
+        return best
     reach2 = reach * reach
     for cy in range(cy0, cy1 + 1):
         row = cy * nx
@@ -111,26 +108,11 @@ def _clearance2(px, py, c, s, c2, s2, two, ox, oy, start, hp, bounds, circle, ra
             d2 = dx * dx + dy * dy
             if d2 >= reach2:
                 continue
-            if circle:
-                d = math.sqrt(d2) - rad
-            else:
-                d = _rect_distance(dx, dy, c, s, hl, hw)
-                if two:
-                    d_2 = _rect_distance(dx, dy, c2, s2, hl, hw) - obs_r
-                    if d_2 < best2:
-                        best2 = d_2
+            d = math.sqrt(d2) - rad if circle else _rect_distance(dx, dy, c, s, hl, hw)
             d -= obs_r
             if d < best:
                 best = d
-    return best, best2
-
-
-@njit(cache=True, inline="always")
-def _clearance(px, py, c, s, ox, oy, start, hp, bounds, circle, rad, hl, hw, obs_r,
-               reach, cutoff):  # pragma: no cover - compiled
-    """Footprint clearance (m) of one pose to the hashed discs, at most ``cutoff``."""
-    return _clearance2(px, py, c, s, c, s, False, ox, oy, start, hp, bounds, circle, rad, hl,
-                       hw, obs_r, reach, cutoff)[0]
+    return best
 
 
 @njit(cache=True, inline="always")
@@ -199,8 +181,9 @@ def _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goa
             w = _clip(raw[k, t + 1, 1], w, -lim[2], lim[2], lim[4] * dt)
             yaw_new = yaw + w * dt
             cn, sn = math.cos(yaw_new), math.sin(yaw_new)
-        # _clearance2(x, y, c_now, s_now, cn, sn, more and not circle, ...) written out: as an
-        # inlined call (numba's inline="always", array arguments) it cost twice the whole pass
+        # _clearance at (x, y) written out, for a rectangle with both headings (after this
+        # step's turn, cc, and after the next one's, ci) in one pass: as an inlined call
+        # (numba's inline="always", array arguments) it cost more than the rest of the pass
         cc = cutoff
         ci = cutoff
         two = more and not circle
