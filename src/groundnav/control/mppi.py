@@ -258,6 +258,15 @@ def path_ahead(xy: np.ndarray, path: np.ndarray, search: float) -> np.ndarray:
     return np.vstack([xy, proj[j], path[j + 1:]])
 
 
+def _cheapest(c: np.ndarray, n: int) -> np.ndarray:
+    """Indices of the ``n`` smallest of ``c``, in the order of a stable argsort (ties by
+    index), without sorting all of ``c``."""
+    if len(c) <= n:
+        return np.argsort(c, kind="stable")
+    near = np.flatnonzero(c <= np.partition(c, n - 1)[n - 1])
+    return near[np.argsort(c[near], kind="stable")][:n]
+
+
 def savgol_weights(window: int, order: int) -> np.ndarray:
     """Savitzky-Golay smoothing weights: the least-squares polynomial of degree ``order``
     through ``window`` equally spaced samples, evaluated at the centre (A. Savitzky, M. J. E.
@@ -438,7 +447,8 @@ class MPPIPlanner:
         mean = self._warm_start(twist)
         k, n_t = cfg.batch_size, cfg.time_steps
         noise = self._rng.standard_normal((k, n_t, 2), dtype=np.float32)
-        raw = mean + noise * np.array([cfg.v_std, cfg.omega_std], dtype=np.float32)
+        np.multiply(noise, np.array([cfg.v_std, cfg.omega_std], dtype=np.float32), out=noise)
+        raw = np.add(mean, noise, out=np.empty((k, n_t, 2)))  # no (K, T, 2) temporaries
         raw[0] = mean
         raw[1: 1 + len(self._arcs)] = self._arcs[:, None, :]
         n_fixed = 1 + len(self._arcs)
@@ -546,8 +556,9 @@ class MPPIPlanner:
         idx = np.flatnonzero(admissible)
         c = cost[idx]
         w = np.exp(-(c - c.min()) / cfg.temperature)
-        mean = self._smooth(np.tensordot(w / w.sum(), u[idx], axes=1))
-        best = idx[np.argsort(c, kind="stable")[:SAFETY_CANDIDATES]]
+        mean = self._smooth(np.tensordot(w / w.sum(), u if len(idx) == len(u) else u[idx],
+                                         axes=1))
+        best = idx[_cheapest(c, SAFETY_CANDIDATES)]
         cands = np.zeros((len(best) + 2, cfg.time_steps, 2))
         cands[0] = mean
         cands[1, 0] = mean[0]

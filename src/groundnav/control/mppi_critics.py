@@ -46,6 +46,12 @@ __all__ = [
 ]
 
 
+@njit(cache=True, inline="always")
+def _maximum(a, b):  # pragma: no cover - compiled
+    """``np.maximum(a, b)`` for numbers (b when equal: max(-0.0, 0.0) is 0.0)."""
+    return a if a > b else b
+
+
 @njit(cache=True)
 def _block_sum(a, lo, n):  # pragma: no cover - compiled
     """NumPy's sum of a[lo:lo+n] for n <= 128: sequential below 8, else eight running sums."""
@@ -111,7 +117,7 @@ def _obstacle_scores(clear, hit, repulsion, collision):  # pragma: no cover - co
     row = np.empty(n_t)
     for k in range(k_n):
         for t in range(n_t):
-            row[t] = max(0.0, 1.0 - max(clear[k, t], 0.0) / repulsion)
+            row[t] = _maximum(0.0, 1.0 - _maximum(clear[k, t], 0.0) / repulsion)
         m = _pairwise_sum(row, 0, n_t) / n_t
         if hit[k] < n_t:
             late = (n_t - hit[k]) / n_t
@@ -128,7 +134,7 @@ def _cost_arguments(clear, span, scale):  # pragma: no cover - compiled
     arg = np.empty(flat.size)
     n = 0
     for i in range(flat.size):
-        c = max(flat[i], 0.0)
+        c = _maximum(flat[i], 0.0)
         if c <= span:
             idx[n] = i
             arg[n] = -scale * c
@@ -167,7 +173,7 @@ def _reverse_sums(controls, dt):  # pragma: no cover - compiled
     row = np.empty(n_t)
     for k in range(k_n):
         for t in range(n_t):
-            row[t] = max(-controls[k, t, 0], 0.0)
+            row[t] = _maximum(-controls[k, t, 0], 0.0)
         out[k] = _pairwise_sum(row, 0, n_t) * dt
     return out
 
