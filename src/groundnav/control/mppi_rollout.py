@@ -342,19 +342,24 @@ def _polyline_distance(traj, stride, seg):  # pragma: no cover - compiled
         ex[j], ey[j] = seg[b, 0] - seg[j, 0], seg[b, 1] - seg[j, 1]
         ll = ex[j] * ex[j] + ey[j] * ey[j]
         inv[j] = 0.0 if ll <= 0.0 else 1.0 / ll
+    px = np.empty(n_s)
+    py = np.empty(n_s)
+    best = np.empty(n_s)
     for k in range(k_n):
         for i in range(n_s):
             t = min(i * stride + stride - 1, n_t - 1)
-            px, py = traj[k, t, 0], traj[k, t, 1]
-            best = np.inf
-            for j in range(m):
-                qx, qy = px - ax[j], py - ay[j]
-                f = min(max((qx * ex[j] + qy * ey[j]) * inv[j], 0.0), 1.0)
-                dx, dy = qx - f * ex[j], qy - f * ey[j]
+            px[i], py[i] = traj[k, t, 0], traj[k, t, 1]
+            best[i] = np.inf
+        for j in range(m):  # segments outside, poses inside: the inner loop vectorises
+            axj, ayj, exj, eyj, invj = ax[j], ay[j], ex[j], ey[j], inv[j]
+            for i in range(n_s):
+                qx, qy = px[i] - axj, py[i] - ayj
+                f = min(max((qx * exj + qy * eyj) * invj, 0.0), 1.0)
+                dx, dy = qx - f * exj, qy - f * eyj
                 d2 = dx * dx + dy * dy
-                if d2 < best:
-                    best = d2
-            out[k, i] = math.sqrt(best)
+                best[i] = d2 if d2 < best[i] else best[i]
+        for i in range(n_s):
+            out[k, i] = math.sqrt(best[i])
     return out
 
 
