@@ -75,6 +75,17 @@ class ObstacleHash:
 
 
 @njit(cache=True, inline="always")
+def _rect_distance(dx, dy, c, s, hl, hw):  # pragma: no cover - compiled
+    """Signed distance (m) from a box (half sizes hl, hw, heading (c, s)) centred at the
+    origin to the point (dx, dy)."""
+    lx = abs(c * dx + s * dy) - hl
+    ly = abs(-s * dx + c * dy) - hw
+    if lx > 0.0 or ly > 0.0:
+        return math.sqrt(max(lx, 0.0) ** 2 + max(ly, 0.0) ** 2)
+    return max(lx, ly)
+
+
+@njit(cache=True, inline="always")
 def _clearance(px, py, c, s, ox, oy, start, hp, bounds, circle, rad, hl, hw, obs_r,
                reach, cutoff):  # pragma: no cover - compiled
     """Footprint clearance (m) of one pose to the hashed discs, at most ``cutoff``."""
@@ -97,15 +108,7 @@ def _clearance(px, py, c, s, ox, oy, start, hp, bounds, circle, rad, hl, hw, obs
             d2 = dx * dx + dy * dy
             if d2 >= reach2:
                 continue
-            if circle:
-                d = math.sqrt(d2) - rad
-            else:
-                lx = abs(c * dx + s * dy) - hl
-                ly = abs(-s * dx + c * dy) - hw
-                if lx > 0.0 or ly > 0.0:
-                    d = math.sqrt(max(lx, 0.0) ** 2 + max(ly, 0.0) ** 2)
-                else:
-                    d = max(lx, ly)
+            d = math.sqrt(d2) - rad if circle else _rect_distance(dx, dy, c, s, hl, hw)
             d -= obs_r
             if d < best:
                 best = d
@@ -126,27 +129,35 @@ def _clip(u, prev, lo, hi, step):  # pragma: no cover - compiled
 @njit(cache=True, inline="always")
 def _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goal, cutoff,
             c0, u, traj, clear, slack, hit):  # pragma: no cover - compiled
-    """Clip, roll out and check sample ``k`` (see :func:`evaluate`)."""
+    """Clip, roll out and check sample ``k`` (see :func:`evaluate`).
+
+    The controls are clipped one step ahead, so that for a rectangle the clearance after step
+    t (heading yaw_t+1) and the one before the turn of step t+1 (same position, heading
+    yaw_t+2) come from one pass over the hash."""
     n_t = raw.shape[1]
     circle = geom[0] == 0.0
     rad, hl, hw, fp_r, obs_r = geom[1], geom[2], geom[3], geom[4], geom[5]
     reach = fp_r + obs_r + cutoff
+    reach2 = reach * reach
+    x_lo, y_lo, inv, nx, ny = hp[0], hp[1], hp[2], int(hp[3]), int(hp[4])
     length = 2.0 * hl
     x, y, yaw = state[0], state[1], state[2]
-    v_prev, w_prev = state[3], state[4]
     c_prev = c0
     m_prev = 0.0  # the current pose needs no safety margin
     worst = np.inf
     arrived = False
     first = n_t
+    v = _clip(raw[k, 0, 0], state[3], lim[0], lim[1], lim[3] * dt)
+    w = _clip(raw[k, 0, 1], state[4], -lim[2], lim[2], lim[4] * dt)
+    yaw_new = yaw + w * dt
+    cn, sn = math.cos(yaw_new), math.sin(yaw_new)
+    ci = 0.0
+    if not circle:
+        ci = _clearance(x, y, cn, sn, ox, oy, start, hp, bounds, circle, rad, hl, hw, obs_r,
+                        reach, cutoff)
     for t in range(n_t):
-        v = _clip(raw[k, t, 0], v_prev, lim[0], lim[1], lim[3] * dt)
-        w = _clip(raw[k, t, 1], w_prev, -lim[2], lim[2], lim[4] * dt)
         u[k, t, 0] = v
         u[k, t, 1] = w
-        v_prev, w_prev = v, w
-        yaw_new = yaw + w * dt
-        cn, sn = math.cos(yaw_new), math.sin(yaw_new)
         if circle:
             half = 0.5 * abs(v) * dt
             short = rad - math.sqrt(rad * rad - half * half) if half < rad else half
@@ -157,16 +168,53 @@ def _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goa
             need_prev = m_prev + rot
             need_new = margin if abs(v) * dt <= length else margin + 0.5 * abs(v) * dt
             if not arrived:
-                ci = _clearance(x, y, cn, sn, ox, oy, start, hp, bounds, circle, rad, hl,
-                                hw, obs_r, reach, cutoff)
                 worst = min(worst, ci - margin - rot)
         if not arrived:
             worst = min(worst, c_prev - need_prev)
         x += v * cn * dt
         y += v * sn * dt
         yaw = yaw_new
-        cc = _clearance(x, y, cn, sn, ox, oy, start, hp, bounds, circle, rad, hl, hw,
-                        obs_r, reach, cutoff)
+        more = t + 1 < n_t
+        c_now, s_now = cn, sn
+        if more:
+            v = _clip(raw[k, t + 1, 0], v, lim[0], lim[1], lim[3] * dt)
+            w = _clip(raw[k, t + 1, 1], w, -lim[2], lim[2], lim[4] * dt)
+            yaw_new = yaw + w * dt
+            cn, sn = math.cos(yaw_new), math.sin(yaw_new)
+        # _clearance at (x, y) written out, for a rectangle with both headings (after this
+        # step's turn, cc, and after the next one's, ci) in one pass: as an inlined call
+        # (numba's inline="always", array arguments) it cost more than the rest of the pass
+        cc = cutoff
+        ci = cutoff
+        two = more and not circle
+        if x < bounds[0] or y < bounds[1] or x > bounds[2] or y > bounds[3]:
+            cc = -np.inf
+            ci = -np.inf
+        else:
+            cx0 = max(int(math.floor((x - reach - x_lo) * inv)), 0)
+            cx1 = min(int(math.floor((x + reach - x_lo) * inv)), nx - 1)
+            cy0 = max(int(math.floor((y - reach - y_lo) * inv)), 0)
+            cy1 = min(int(math.floor((y + reach - y_lo) * inv)), ny - 1)
+            if cx0 <= cx1:
+                for cy in range(cy0, cy1 + 1):
+                    row = cy * nx
+                    for j in range(start[row + cx0], start[row + cx1 + 1]):
+                        dx = ox[j] - x
+                        dy = oy[j] - y
+                        d2 = dx * dx + dy * dy
+                        if d2 >= reach2:
+                            continue
+                        if circle:
+                            d = math.sqrt(d2) - rad
+                        else:
+                            d = _rect_distance(dx, dy, c_now, s_now, hl, hw)
+                            if two:
+                                d_2 = _rect_distance(dx, dy, cn, sn, hl, hw) - obs_r
+                                if d_2 < ci:
+                                    ci = d_2
+                        d -= obs_r
+                        if d < cc:
+                            cc = d
         traj[k, t, 0] = x
         traj[k, t, 1] = y
         traj[k, t, 2] = yaw
@@ -294,19 +342,24 @@ def _polyline_distance(traj, stride, seg):  # pragma: no cover - compiled
         ex[j], ey[j] = seg[b, 0] - seg[j, 0], seg[b, 1] - seg[j, 1]
         ll = ex[j] * ex[j] + ey[j] * ey[j]
         inv[j] = 0.0 if ll <= 0.0 else 1.0 / ll
+    px = np.empty(n_s)
+    py = np.empty(n_s)
+    best = np.empty(n_s)
     for k in range(k_n):
         for i in range(n_s):
             t = min(i * stride + stride - 1, n_t - 1)
-            px, py = traj[k, t, 0], traj[k, t, 1]
-            best = np.inf
-            for j in range(m):
-                qx, qy = px - ax[j], py - ay[j]
-                f = min(max((qx * ex[j] + qy * ey[j]) * inv[j], 0.0), 1.0)
-                dx, dy = qx - f * ex[j], qy - f * ey[j]
+            px[i], py[i] = traj[k, t, 0], traj[k, t, 1]
+            best[i] = np.inf
+        for j in range(m):  # segments outside, poses inside: the inner loop vectorises
+            axj, ayj, exj, eyj, invj = ax[j], ay[j], ex[j], ey[j], inv[j]
+            for i in range(n_s):
+                qx, qy = px[i] - axj, py[i] - ayj
+                f = min(max((qx * exj + qy * eyj) * invj, 0.0), 1.0)
+                dx, dy = qx - f * exj, qy - f * eyj
                 d2 = dx * dx + dy * dy
-                if d2 < best:
-                    best = d2
-            out[k, i] = math.sqrt(best)
+                best[i] = d2 if d2 < best[i] else best[i]
+        for i in range(n_s):
+            out[k, i] = math.sqrt(best[i])
     return out
 
 
