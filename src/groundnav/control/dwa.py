@@ -318,6 +318,7 @@ class DWAPlanner:
         path: np.ndarray | None = None,
         *,
         stop_at_goal: bool = False,
+        stop_ahead: float | None = None,
         moving: MovingObstacles | None = None,
     ) -> tuple[Twist, Evaluation]:
         """Best velocity command inside the dynamic window and the evaluation behind it.
@@ -340,6 +341,12 @@ class DWAPlanner:
             predicted pose within ``goal_radius`` of the goal (so a goal close to a wall is not
             rejected because the rollout would carry on into the wall after arriving), and the
             "arrive" speed (:func:`arrive_speed`) is preferred.
+        stop_ahead : float, optional
+            For an intermediate sub-goal: how far beyond it (m, along the path) the robot must
+            stop (the final goal). The preferred speed is then also capped by the braking
+            limit sqrt(2 max_accel (distance to the sub-goal + stop_ahead)), so the robot
+            slows before the final goal comes within reach instead of arriving at full speed
+            and orbiting it. None: no stop ahead is known (the classic behaviour).
         moving : MovingObstacles, optional
             Tracked moving discs. Each rollout step is checked against their predicted
             positions at that step's time (:func:`~groundnav.control.obstacles.
@@ -363,6 +370,9 @@ class DWAPlanner:
         """
         _check_state(pose, twist)
         g, p = _check_goal_path(goal, path)
+        if stop_ahead is not None and not 0.0 <= stop_ahead <= 4.0 * MAX_COORD:
+            raise ConfigError(f"stop_ahead must be a finite distance >= 0 m (or None), "
+                              f"got {stop_ahead!r}")
         win, lim = self.config.window, self.robot.limits
         obs = as_obstacles(obstacles)
         state = pose.as_array()
@@ -385,6 +395,9 @@ class DWAPlanner:
             target = arrive_speed(state, g, lim.max_speed, lim.max_accel, lim.max_yaw_rate)
         else:
             target = pass_speed(state, g, lim.max_speed, lim.max_yaw_rate)
+            if stop_ahead is not None:
+                to_stop = math.hypot(g[0] - state[0], g[1] - state[1]) + stop_ahead
+                target = min(target, math.sqrt(2.0 * lim.max_accel * to_stop))
         ctx = CriticContext(state, g, samples, min_clear, twist=twist, robot=self.robot,
                             obstacles=obs, obstacle_range=win.obstacle_range, path=p,
                             target_speed=target)

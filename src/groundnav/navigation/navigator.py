@@ -210,6 +210,7 @@ class RunStepper:
         controller.reset()
         self._run.controller = controller
         self._run.stop_hint = _accepts(controller.command, "stop_at_goal")
+        self._run.ahead_hint = _accepts(controller.command, "stop_ahead")
 
     def window(self) -> tuple[float, float, float, float]:
         """The dynamic window (v_min, v_max, omega_min, omega_max) of the next step."""
@@ -246,6 +247,7 @@ class _Run:
         self.dt = parts.dt
         self.controller = parts.local_planner
         self.stop_hint = _accepts(self.controller.command, "stop_at_goal")
+        self.ahead_hint = _accepts(self.controller.command, "stop_ahead")
         self.goal = np.asarray(scenario.goal, dtype=float)
         self.pose = Pose(*scenario.start)
         self.twist = Twist(0.0, 0.0)
@@ -653,8 +655,10 @@ class _Run:
                 self.rec.event(self.t, "recovery",
                                f"{kind} stopped: it would hit a known obstacle")
             return cmd, None
-        kwargs: dict[str, Any] = (
-            {"stop_at_goal": bool(np.allclose(sub, self.goal))} if self.stop_hint else {})
+        final = bool(np.allclose(sub, self.goal))
+        kwargs: dict[str, Any] = {"stop_at_goal": final} if self.stop_hint else {}
+        if self.ahead_hint and not final:
+            kwargs["stop_ahead"] = self._stop_ahead(sub)
         if self.moving_hint and self.movers is not None:
             kwargs["moving"] = self.moving
         out = self.controller.command(self.pose, self.twist, tuple(sub), self.local_obs,
@@ -668,6 +672,14 @@ class _Run:
             self.rec.event(self.t, "dwa_stop", getattr(evaluation, "reason", "stopped"))
         self.stopping = stopped
         return cmd, evaluation
+
+    def _stop_ahead(self, sub: np.ndarray) -> float:
+        """Path length (m) from the intermediate sub-goal ``sub`` to the final goal, where the
+        robot must stop: along the rest of the global path, or straight when there is none."""
+        rest = self.mgr.remaining_path()
+        if len(rest) >= 2 and np.allclose(rest[-1], self.goal):
+            return _remaining_length(rest, (float(sub[0]), float(sub[1])))
+        return float(np.hypot(*(self.goal - sub)))
 
     def _limited(self, twist: Twist, target: Twist) -> Twist:
         """Move ``twist`` towards ``target`` within one step of the acceleration limits."""
