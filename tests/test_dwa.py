@@ -399,36 +399,6 @@ def test_rectangle_first_step_bound_never_exceeds_the_swept_clearance(seed: int)
         assert b <= max(truth, 0.0) + 1e-9  # never more clearance than the swept footprint has
 
 
-@pytest.mark.parametrize("objective", ["pythonrobotics", "fox1997"])
-def test_faster_than_the_target_speed_brakes_as_hard_as_the_window_allows(objective):
-    # a sub-goal 0.6 m to the left of a robot at full speed: the circle through it has
-    # R = 0.3 m, so the pass speed is 0.3 * 40 deg/s = 0.21 m/s, below the whole window
-    # (0.98 .. 1.0 m/s); the heading term alone would keep the speed and orbit the sub-goal
-    planner = DWAPlanner(DWAConfig(objective=objective, **FAST))
-    cmd, ev = planner.command(Pose(0, 0, 0), Twist(1.0, 0.0), (0.0, 0.6), np.zeros((0, 2)))
-    assert ev.window[0] == pytest.approx(0.98)
-    assert cmd.v == pytest.approx(0.98)
-
-
-def test_target_speed_selector_takes_the_cheapest_slow_enough_admissible_sample():
-    from groundnav.control.critics import CriticContext, TargetSpeedSelector
-
-    samples = np.array([[0.5, 0.0], [0.5, 0.1], [0.6, 0.0], [0.7, 0.0]])
-    ctx = CriticContext(np.zeros(3), np.array([5.0, 0.0]), samples, np.ones(4),
-                        target_speed=0.2)
-    sel = TargetSpeedSelector()
-    # the target is below the window: the slowest admissible speed (0.5), cheapest of those
-    assert sel.select(ctx, np.array([3.0, 2.5, 2.0, 1.0]), 3)[0] == 1
-    # slow samples that are inadmissible do not count: the slowest admissible is 0.6
-    assert sel.select(ctx, np.array([np.inf, np.inf, 2.0, 1.0]), 3)[0] == 2
-    # at or below the target, or without one, the choice stands
-    slow = CriticContext(np.zeros(3), np.array([5.0, 0.0]), samples, np.ones(4),
-                         target_speed=0.7)
-    assert sel.select(slow, np.array([3.0, 2.5, 2.0, 1.0]), 3) is None
-    free = CriticContext(np.zeros(3), np.array([5.0, 0.0]), samples, np.ones(4))
-    assert sel.select(free, np.array([3.0, 2.5, 2.0, 1.0]), 3) is None
-
-
 def test_stop_ahead_caps_the_preferred_speed_by_the_braking_distance():
     # sub-goal 1 m straight ahead, the final goal 0.2 m beyond it: braking from v needs
     # v^2 / (2 * 0.2 m/s^2) <= 1.2 m, so v <= 0.69 m/s and the robot at 1 m/s must brake

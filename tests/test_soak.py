@@ -70,3 +70,16 @@ def test_soak_has_no_silent_collision(soak):
     assert not any(r["unconfirmed_collision"] for r in records)
     summary = soak.summarise(records)
     print(summary)  # stuck/timeout-with-path counts are reported, not asserted (yet)
+
+
+
+@pytest.mark.slow
+def test_the_robot_brakes_for_the_final_goal_beyond_the_last_sub_goal(soak):
+    # seed 0, episode 141 (circle, fox1997, Dijkstra): before the navigator told DWA how far
+    # beyond an intermediate sub-goal the final goal lies (stop_ahead), the robot met the goal
+    # at full speed, could not turn into it and timed out, though a path with 0.2 m spare
+    # clearance exists
+    record = soak.run_episode(0, 141)[0]
+    assert record["path_exists"]
+    assert record["outcome"] == "reached", record["reason"]
+    assert record["silent_collisions"] == 0

@@ -769,53 +769,6 @@ class OscillationCritic(BaseCritic):
 
 
 @dataclass
-class TargetSpeedSelector:
-    """Honour the planner's preferred speed ``context.target_speed`` as a limit, not a wish.
-
-    The speed terms only prefer the target (``|target - v|``), and inside a small dynamic
-    window that preference weighs little against the heading and clearance terms: a robot at
-    full speed next to its goal keeps its speed, cannot turn tightly enough (the target is the
-    fastest speed from which it can still turn into the goal, or brake to it) and orbits the
-    goal until the run times out. So when the best trajectory is faster than the target, the
-    cheapest admissible trajectory at or below ``max(target, slowest admissible speed)`` is
-    taken instead: the robot brakes as hard as the window allows until it is slow enough.
-
-    Parameters
-    ----------
-    name : str
-        Name of the selector.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> samples = np.array([[0.5, 0.0], [0.6, 0.0], [0.7, 0.0]])
-    >>> ctx = CriticContext(np.zeros(3), np.array([5.0, 0.0]), samples, np.ones(3),
-    ...                     target_speed=0.2)
-    >>> TargetSpeedSelector().select(ctx, np.array([3.0, 2.0, 1.0]), 2)[0]
-    0
-    """
-
-    name: str = "target_speed"
-
-    def select(
-        self, context: CriticContext, cost: np.ndarray, chosen: int
-    ) -> tuple[int, str] | None:
-        """The cheapest admissible sample no faster than the target (or the slowest
-        admissible speed), when the chosen one is faster; else None."""
-        target, v = context.target_speed, context.samples[:, 0]
-        if target is None or v[chosen] <= target + 1e-9:
-            return None
-        ok = np.isfinite(cost)
-        limit = max(float(target), float(v[ok].min())) + 1e-9
-        slow = np.flatnonzero(ok & (v <= limit))
-        best = int(slow[np.argmin(cost[slow])])
-        if best == chosen:
-            return None
-        return best, (f"faster than the target speed {target:.3g} m/s: braking "
-                      f"(v={v[best]:.3g} m/s)")
-
-
-@dataclass
 class StuckTurnSelector:
     """PythonRobotics' stuck fix: when the best speed and the current speed are both below
     ``stuck_speed`` (m/s), turn in place clockwise.

@@ -54,7 +54,6 @@ from groundnav.control.critics import (
     Selector,
     SpeedCritic,
     StuckTurnSelector,
-    TargetSpeedSelector,
     ToGoalHeadingCritic,
 )
 from groundnav.errors import ConfigError
@@ -110,7 +109,7 @@ def pythonrobotics(config: DWAConfig) -> Preset:
             # weight gain * r: the term is r / (clearance + r), dimensionless (see the docstring)
             ObstacleCritic(g.obstacle_cost_gain * r, w.safety_margin, r),
         ),
-        (TargetSpeedSelector(), StuckTurnSelector(g.stuck_speed)),
+        (StuckTurnSelector(g.stuck_speed),),
     )
 
 
@@ -137,7 +136,7 @@ def fox1997(config: DWAConfig) -> Preset:
         FoxHeadingCritic(g.heading_gain, w.goal_radius),
         FoxDistanceCritic(g.distance_gain, g.distance_cap),
         FoxVelocityCritic(g.velocity_gain),
-    ), (TargetSpeedSelector(),))
+    ))
 
 
 def ros(config: DWAConfig) -> Preset:
