@@ -397,3 +397,19 @@ def test_rectangle_first_step_bound_never_exceeds_the_swept_clearance(seed: int)
     for (v, w), b in zip(samples, bound, strict=True):
         truth = _dense_step_clearance(cfg.robot_model, pose, v, w, 0.1, pts)
         assert b <= max(truth, 0.0) + 1e-9  # never more clearance than the swept footprint has
+
+
+def test_stop_ahead_caps_the_preferred_speed_by_the_braking_distance():
+    # sub-goal 1 m straight ahead, the final goal 0.2 m beyond it: braking from v needs
+    # v^2 / (2 * 0.2 m/s^2) <= 1.2 m, so v <= 0.69 m/s and the robot at 1 m/s must brake
+    planner = DWAPlanner(DWAConfig(objective="pythonrobotics", **FAST))
+    free = np.zeros((0, 2))
+    cmd, _ = planner.command(Pose(0, 0, 0), Twist(1.0, 0.0), (1.0, 0.0), free)
+    assert cmd.v == pytest.approx(1.0)  # no stop known ahead: the classic pass speed
+    cmd, ev = planner.command(Pose(0, 0, 0), Twist(1.0, 0.0), (1.0, 0.0), free, stop_ahead=0.2)
+    assert cmd.v == pytest.approx(0.98)
+    # far enough from the stop, nothing changes
+    cmd, _ = planner.command(Pose(0, 0, 0), Twist(1.0, 0.0), (1.0, 0.0), free, stop_ahead=5.0)
+    assert cmd.v == pytest.approx(1.0)
+    with pytest.raises(ConfigError, match=r"^stop_ahead must be .* got -1\.0$"):
+        planner.command(Pose(0, 0, 0), Twist(1.0, 0.0), (1.0, 0.0), free, stop_ahead=-1.0)
