@@ -488,13 +488,9 @@ class DWAPlanner:
             raise ConfigError(f"moving must be MovingObstacles or None, got "
                               f"{type(moving).__name__}")
         pred = self.config.motion_prediction
-        rate = pred.prediction_inflation_rate
-        if not pred.prediction:  # a snapshot: where they are now, standing still
-            moving = MovingObstacles(moving.positions, np.zeros_like(moving.velocities),
-                                     moving.radii, moving.time, moving.ids)
-            rate = 0.0
         return predicted_clearance(moving, state, traj, self.robot, self.config.window.dt,
-                                   pred.prediction_horizon, rate, steps)
+                                   pred.prediction_horizon, pred.prediction_inflation_rate,
+                                   steps, predict=pred.prediction)
 
     def _score(self, ctx: CriticContext, traj: np.ndarray) -> dict[str, np.ndarray]:
         """Every critic's (K,) score: prepare all, hard critics first; when nothing passes

@@ -491,13 +491,9 @@ class MPPIPlanner:
         """(K,) clearance of the rollouts against the moving discs' predictions (a snapshot
         of them standing still when ``prediction`` is off)."""
         cfg = self.config
-        rate = cfg.prediction_inflation_rate
-        if not cfg.prediction:
-            moving = MovingObstacles(moving.positions, np.zeros_like(moving.velocities),
-                                     moving.radii, moving.time, moving.ids)
-            rate = 0.0
         return predicted_clearance(moving, pose, traj, self.robot, cfg.dt,
-                                   cfg.prediction_horizon, rate)
+                                   cfg.prediction_horizon, cfg.prediction_inflation_rate,
+                                   predict=cfg.prediction)
 
     def _geom_of(self, hashed: ObstacleHash) -> np.ndarray:
         geom = self._geom.copy()

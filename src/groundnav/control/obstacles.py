@@ -529,9 +529,12 @@ def predicted_clearance(
     horizon: float,
     inflation_rate: float = 0.0,
     steps: np.ndarray | None = None,
+    predict: bool = True,
 ) -> np.ndarray:
     """(K,) least footprint clearance (m) of each (K, T, 3) rollout from ``pose`` against the
-    moving discs' constant-velocity predictions, each step checked at its own time.
+    moving discs' constant-velocity predictions, each step checked at its own time
+    (``predict=False``: against a snapshot of them standing still where they are now, radii not
+    grown).
 
     Pose ``t`` of a rollout is reached ``(t + 1) dt`` s from now. Every piece between two
     consecutive poses (the first from ``pose`` now) whose start lies within ``horizon`` s is
@@ -551,6 +554,10 @@ def predicted_clearance(
     out = np.full(k, np.inf)
     if len(moving) == 0 or k == 0 or n_t == 0:
         return out
+    if not predict:
+        moving = MovingObstacles(moving.positions, np.zeros_like(moving.velocities),
+                                 moving.radii, moving.time, moving.ids)
+        inflation_rate = 0.0
     n_h = int(min(n_t, math.ceil(horizon / dt - 1e-9)))  # pieces starting before the horizon
     if n_h <= 0:
         return out
