@@ -69,6 +69,7 @@ def tune(
     _check_optuna()
     from groundnav.experiments.tune import (
         barn_target,
+        check_tune_args,
         importances,
         parse_param,
         scenario_target,
@@ -91,9 +92,7 @@ def tune(
     store = storage or folder / "study.log"
     if storage is not None:
         check_output_path("--storage", storage, "folder")
-    from groundnav.experiments.tune import check_tune_args
-
-    check_tune_args(ranges, trials, objective, tgt)
+    check_tune_args(ranges, trials, objective, tgt)  # before the progress bar is drawn
     folder.mkdir(parents=True, exist_ok=True)
     with progress_bar(f"tune {tgt.name}", not as_json) as cb:
         res = run_tune(tgt, ranges, trials, objective, store, study_name, workers, executor,
