@@ -123,6 +123,33 @@ def test_a_blocked_path_near_the_robot_is_repaired_cheaply() -> None:
     assert fresh > 0 and repaired < 0.5 * fresh
 
 
+def test_ties_do_not_sweep_the_plateau_of_equal_paths() -> None:
+    """On an empty 40 x 60 grid every octile path of 39 diagonal and 20 straight steps is
+    optimal (a plateau of about 1000 cells with g* + h = the optimum). With ties broken
+    towards the start, the search expands exactly the 60 cells of one path, as A* does; the
+    paper's order (smaller k2 first) expanded 997."""
+    grid = OccupancyGrid(np.zeros((40, 60), dtype=bool))
+    search = DStarLite(grid, (39, 59))
+    path = search.plan((0, 0))
+    assert path.cost == pytest.approx(20 + 39 * math.sqrt(2.0))
+    assert search.expanded == len(path.cells) == 60
+    assert search.reached == 60 and search.raised == 0 and search.pops == 60
+
+
+def test_a_repair_reports_raised_and_reached_vertices() -> None:
+    """A wall across the straight route: the vertices behind it (seen from the goal) lose
+    their g (raised), the route around it is new ground (reached); the counts add up."""
+    occ = np.zeros((30, 30), dtype=bool)
+    search = DStarLite(OccupancyGrid(occ.copy()), (29, 15))
+    search.plan((0, 15))
+    occ[15, 5:25] = True
+    search.update(np.argwhere(occ), True)
+    path = search.plan((0, 15))
+    assert path.cost == pytest.approx(_fresh(occ, (0, 15), (29, 15)))
+    assert search.raised > 0 and search.reached > 0
+    assert search.raised + search.reached <= search.expanded <= search.pops
+
+
 def test_freed_cells_reopen_the_route() -> None:
     occ = np.zeros((5, 9), dtype=bool)
     occ[:, 4] = True

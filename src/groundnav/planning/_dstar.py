@@ -5,9 +5,10 @@ read-out.
 The search runs backwards, from the goal towards the start, on flat indices of a row-major grid
 padded with a one-cell blocked border (no bounds checks). ``g`` and ``rhs`` are the paper's
 cost-to-goal estimates; the open list U is an indexed binary heap keyed lexicographically by
-``(k1, k2) = (min(g, rhs) + h(start, s) + km, min(g, rhs))`` with decrease/increase-key and
-removal (``pos[s]`` is the slot of ``s``, -1 when not queued), so every vertex is queued at
-most once and the arrays are preallocated per search.
+``(k1, k2) = (min(g, rhs) + h(start, s) + km, min(g, rhs))``, with k1 carrying a tiny
+tie-break towards the start (:func:`_key`), with decrease/increase-key and removal (``pos[s]``
+is the slot of ``s``, -1 when not queued), so every vertex is queued at most once and the
+arrays are preallocated per search.
 
 Cost model (DESIGN.md "Grid search", the same as ``_search.py``): straight step = resolution,
 diagonal = resolution * sqrt(2); without corner cutting a diagonal needs both orthogonal side
@@ -24,8 +25,9 @@ import numpy as np
 from numba import njit
 
 INF = math.inf
-#: Relative tolerance on k1 in the termination test (see compute_shortest_path).
-_SLACK = 1e-9
+#: Tie-break weight on k1 (see _key): far above the rounding of sums of steps, far below the
+#: smallest gap between two distinct octile costs on any grid this package handles.
+_TIE = 1e-10
 _OCT = math.sqrt(2.0) - 1.0
 # Moves (row, col): 4 orthogonal, then 4 diagonal, as in _search.py.
 _DR = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
@@ -170,11 +172,30 @@ def _best_rhs(blocked, g, u, nk, off, off_r, off_c, cost, corner):  # pragma: no
 
 
 @njit(cache=True, nogil=True, inline="always")
+def _key(gu, rhsu, hu, km):  # pragma: no cover - compiled
+    """Queue key (k1, k2) of an inconsistent vertex, with the paper's k2 = min(g, rhs).
+
+    k1 is the paper's ``min(g, rhs) + h + km`` less a tie-break of relative size ``_TIE``:
+    among equal k1 an underconsistent vertex (g < rhs, a stale low g) comes first, then the
+    overconsistent vertex with the larger ``min(g, rhs)``, i.e. the one nearest the start, as
+    in the A* kernel (``_search._TIE``). The paper's order (smaller k2 first) instead expands
+    every vertex on the plateau of optimal paths, ``g* + h == g*(start)``, before it stops.
+    """
+    m = min(gu, rhsu)
+    if m == INF:  # only the start's key: g = rhs = inf, above every queued key
+        return INF, INF
+    base = m + hu + km
+    if gu < rhsu:
+        return base - 2.0 * _TIE * base, m
+    return base - _TIE * m, m
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _update_vertex(g, rhs, hk1, hk2, hn, pos, meta, u, start, km, width, res,
                    octile):  # pragma: no cover - compiled
     if g[u] != rhs[u]:
-        m = min(g[u], rhs[u])
-        _set_key(hk1, hk2, hn, pos, meta, u, m + _h(start, u, width, res, octile) + km, m)
+        k1, k2 = _key(g[u], rhs[u], _h(start, u, width, res, octile), km)
+        _set_key(hk1, hk2, hn, pos, meta, u, k1, k2)
     elif pos[u] >= 0:
         _remove(hk1, hk2, hn, pos, meta, u)
 
@@ -188,7 +209,8 @@ def initialize(g, rhs, hk1, hk2, hn, pos, meta, goal, start, width, res,
     pos[:] = -1
     meta[0] = 0
     rhs[goal] = 0.0
-    _set_key(hk1, hk2, hn, pos, meta, goal, _h(start, goal, width, res, octile), 0.0)
+    k1, k2 = _key(INF, 0.0, _h(start, goal, width, res, octile), 0.0)
+    _set_key(hk1, hk2, hn, pos, meta, goal, k1, k2)
 
 
 @njit(cache=True, nogil=True)
@@ -220,30 +242,34 @@ def cells_changed(cells, blocked, g, rhs, hk1, hk2, hn, pos, meta, goal, start, 
 def compute_shortest_path(blocked, g, rhs, hk1, hk2, hn, pos, meta, goal, start, km, width,
                           res, octile, nk, off, off_r, off_c, cost, corner,
                           order):  # pragma: no cover - compiled
-    """ComputeShortestPath(); returns (vertices expanded, heap pops). The first expanded
-    vertices (as many as ``order`` holds) are written to ``order``.
+    """ComputeShortestPath(); returns (vertices expanded, heap pops, expansions that raised g
+    to inf (underconsistent), expansions that gave a vertex of g = inf a finite g). Pops count
+    the expansions and the stale keys re-queued after ``km`` grew. The first expanded vertices
+    (as many as ``order`` holds) are written to ``order``.
 
-    Two departures from the paper's loop condition, both for floating point: it runs until
-    the start is consistent (``rhs != g``, not ``rhs > g``: an overconsistent start tied with
-    the top key would keep g = inf, and the path read-out follows g), and it expands every
-    vertex whose k1 is within a relative ``_SLACK`` of the start's, whatever its k2: keys that
-    tie exactly in real arithmetic (a stale vertex and the start, k2 deciding) may round
-    either way.
+    The paper's loop: while the top key is below the start's or the start is inconsistent
+    (``rhs != g``, not ``rhs > g``: an overconsistent start tied with the top key would keep
+    g = inf, and the path read-out follows g). With the keys of :func:`_key` the stop is exact
+    where it matters: a stale (underconsistent) vertex whose k1 ties the start's sorts below
+    the start and is processed, while an overconsistent vertex that ties it need not be (its
+    g cannot lower the start's: with a consistent h, a vertex whose value is still too high
+    has a strictly larger k1 than the vertex that will lower it, the A* argument), so the
+    plateau of equally short paths is not swept.
     """
     expanded = 0
     pops = 0
+    raised = 0
+    reached = 0
     cap = order.shape[0]
     while meta[0] > 0:
-        ms = min(g[start], rhs[start])
+        s1, s2 = _key(g[start], rhs[start], 0.0, km)
         k1 = hk1[0]
         k2 = hk2[0]
-        s1 = ms + km
-        if not (k1 <= s1 + _SLACK * (1.0 + abs(s1)) or rhs[start] != g[start]):
+        if not (_less(k1, k2, s1, s2) or rhs[start] != g[start]):
             break
         u = hn[0]
         pops += 1
-        m = min(g[u], rhs[u])
-        n1 = m + _h(start, u, width, res, octile) + km
+        n1, m = _key(g[u], rhs[u], _h(start, u, width, res, octile), km)
         if _less(k1, k2, n1, m):
             _set_key(hk1, hk2, hn, pos, meta, u, n1, m)
             continue
@@ -251,6 +277,8 @@ def compute_shortest_path(blocked, g, rhs, hk1, hk2, hn, pos, meta, goal, start,
             order[expanded] = u
         expanded += 1
         if g[u] > rhs[u]:
+            if g[u] == INF:
+                reached += 1
             g[u] = rhs[u]
             _remove(hk1, hk2, hn, pos, meta, u)
             gu = g[u]
@@ -264,6 +292,7 @@ def compute_shortest_path(blocked, g, rhs, hk1, hk2, hn, pos, meta, goal, start,
                         _update_vertex(g, rhs, hk1, hk2, hn, pos, meta, s, start, km, width,
                                        res, octile)
         else:
+            raised += 1
             g_old = g[u]
             g[u] = INF
             if not blocked[u]:
@@ -278,7 +307,7 @@ def compute_shortest_path(blocked, g, rhs, hk1, hk2, hn, pos, meta, goal, start,
             if u != goal:
                 rhs[u] = _best_rhs(blocked, g, u, nk, off, off_r, off_c, cost, corner)
             _update_vertex(g, rhs, hk1, hk2, hn, pos, meta, u, start, km, width, res, octile)
-    return expanded, pops
+    return expanded, pops, raised, reached
 
 
 @njit(cache=True, nogil=True)

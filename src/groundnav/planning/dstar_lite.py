@@ -108,6 +108,13 @@ class DStarLite:
         #: Vertices expanded by the last :meth:`plan` call, and by all of them.
         self.expanded = 0
         self.total_expanded = 0
+        #: Of the last call: heap pops (expansions plus stale keys re-queued after the start
+        #: moved), expansions that raised a vertex's g to inf (its old value became too low)
+        #: and expansions that gave a vertex of g = inf a finite g (new ground, or a raised
+        #: vertex lowered again); the rest lowered a finite g.
+        self.pops = 0
+        self.raised = 0
+        self.reached = 0
 
     # ------------------------------------------------------------------ helpers
     def _in_bounds(self, name: str, cell: tuple[int, int]) -> tuple[int, int]:
@@ -201,10 +208,11 @@ class DStarLite:
             self._km += res * (dr + dc if not octile else
                                max(dr, dc) + (math.sqrt(2.0) - 1.0) * min(dr, dc))
         self._last = s
-        expanded, _ = k.compute_shortest_path(self._blocked, *h_args, self._goal, s, self._km,
-                                              self._w, res, octile, nk, off, off_r, off_c,
-                                              cost, corner, self._order)
-        self.expanded = int(expanded)
+        expanded, pops, raised, reached = k.compute_shortest_path(
+            self._blocked, *h_args, self._goal, s, self._km, self._w, res, octile, nk, off,
+            off_r, off_c, cost, corner, self._order)
+        self.expanded, self.pops = int(expanded), int(pops)
+        self.raised, self.reached = int(raised), int(reached)
         self.total_expanded += self.expanded
         if not math.isfinite(self._rhs[s]):
             exc = NoPathFound(f"no path from start cell {s_cell} to goal cell "
