@@ -85,13 +85,15 @@ def _must_expand(occ: np.ndarray, start: tuple[int, int], goal: tuple[int, int],
                  before: int) -> tuple[int, int]:
     """Lower bounds on one query (8-connected, no corner cutting, unit cells; the BARN model).
 
-    A best-first search with a consistent heuristic expands every vertex s with g*(s) + h(s)
-    below the optimum C* (Dechter & Pearl, JACM 1985, for A*; for D* Lite, Koenig & Likhachev
-    2002: on return every vertex whose key is below the start's has its true g, and a g changes
-    only when its vertex is expanded). Goal-rooted (D* Lite): g* = distance to the goal, h =
-    octile distance to the start; the ``before`` vertices an earlier search gave a g may be
-    right already, so they are subtracted. Start-rooted (A*): the mirror image. Distances
-    from scipy.sparse.csgraph on the same inflated grid.
+    A best-first search with a consistent heuristic must expand every vertex s with
+    g*(s) + h(s) below the optimum C* (for A*: Dechter & Pearl, JACM 1985). For D* Lite: on
+    return no inconsistent vertex has a k1 below the start's (C*), and a vertex s with
+    g* + h < C* and a wrong g would leave one on its shortest path to the goal (the first
+    vertex with a wrong g there, or the lowest stale value it leads to, with k1 <= g* + h), so
+    s's g was set by an expansion. Goal-rooted (D* Lite): g* = distance to the goal, h =
+    octile distance to the start; the ``before`` vertices an earlier search of the same object
+    gave a g may be right already, so they are subtracted. Start-rooted (A*): the mirror image.
+    Distances from scipy.sparse.csgraph on the same inflated grid.
     """
     from scipy.sparse.csgraph import dijkstra
 
