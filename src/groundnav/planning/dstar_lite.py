@@ -6,12 +6,22 @@ cells change, only the vertices whose cost-to-goal changed and that matter for t
 are expanded again; moving the start only adds ``h(old start, new start)`` to the key modifier
 ``km``. Each answer is an optimal path on the current grid, of the same cost as a fresh A*.
 
-Complexity: the first query expands about as many vertices as A* (a backward A*); a later one
-expands the vertices whose cost changed in the region the heuristic still points to, usually a
-small fraction of a fresh search; in the worst case (a change that reroutes everything) it costs
-a full search plus the heap's log factor. Memory: two floats, a heap slot and a position per
-cell, for the lifetime of the object. Use it when one goal is kept while the map changes a little
-between queries (a robot sensing obstacles on its way); use A* for one-off queries.
+Complexity: the first query is a backward A* from the goal; a later one expands the vertices
+whose cost-to-goal changed in the region the heuristic still points to, each at most twice
+(raised, then lowered), plus the new ground the higher cost now requires; in the worst case (a
+change that reroutes everything) a full search plus the heap's log factor. Equal keys are
+broken towards the start (``_dstar._key``), so a search follows one of many equally short
+paths instead of sweeping them all. Memory: two floats, a heap slot and a position per cell,
+for the lifetime of the object.
+
+When to use it: one goal kept while the map changes a little between queries and a fresh search
+would be expensive (cluttered or maze-like maps: ``benchmarks/bench_replanning.py`` measures
+0.08x the nodes of a fresh A* there). Not when obstacles appear next to the robot on an
+otherwise open route (BARN): whenever the cost rises near the start, a backward search must
+widen its corridor along the whole route, while a forward A* pays the detour only where it is.
+There D* Lite expands 1.7x a fresh A*'s nodes on the same replan queries, and a scipy oracle
+in the benchmark shows that at the first replans alone any goal-rooted search must expand 0.4x
+of all of A*'s. Use A* for one-off queries.
 
 :class:`DStarLite` is the incremental object (on an already inflated grid, cells in, Path out);
 :class:`DStarLitePlanner` is the same search as a one-shot registered global planner
