@@ -52,7 +52,7 @@ from groundnav.control.obstacles import (
     predicted_clearance,
 )
 from groundnav.errors import NoPathFound, PlanningError
-from groundnav.geometry import Pose, Twist
+from groundnav.geometry import Pose, Twist, wrap_angle
 from groundnav.grid import OccupancyGrid
 from groundnav.navigation.build import Parts, build, needs_path
 from groundnav.navigation.mapping import LiveMap
@@ -83,6 +83,9 @@ from groundnav.sim.trace import Outcome, Trace, TraceRecorder
 #: into it (a turning circle does not move its footprint).
 STOPPED_SPEED = 0.05
 STOPPED_YAW_RATE = 0.05
+#: A recovery motion of a robot inside its safety margin may come this much (m) closer to an
+#: obstacle than it is now (rounding of the swept-pose clearance), and no more.
+ESCAPE_TOLERANCE = 1e-6
 
 
 class _Finished(Exception):
@@ -697,6 +700,10 @@ class _Run:
         Recovery behaviours (rotate, back up) bypass the controller, so they get this check
         instead: a rectangle turning in place sweeps its corners, a robot backing up cannot see
         behind. Tracked moving obstacles are checked at their predicted positions.
+
+        A robot already closer than ``safety_margin`` to a static obstacle (it braked beside
+        one it sensed late) may still make a motion that never brings it closer than it is
+        now: backing away from what it faces is how it gets out, not a risk.
         """
         world, robot, dt = self.parts.world, self.robot, self.dt
         p, tw, poses, ends = self.pose, cmd, [], []
@@ -707,7 +714,12 @@ class _Run:
             if tw.v == 0.0 and tw.omega == 0.0:
                 break
             tw = self._limited(tw, Twist(0.0, 0.0))
-        clear = float(self.local_obs.clearance(np.vstack(poses), robot).min())
+        margin = self.parts.safety_margin
+        sampled = np.vstack(poses)
+        swept = self.local_obs.clearance(sampled, robot)
+        clear = float(swept.min())
+        if not clear > margin and _escapes(sampled, swept, robot.footprint_radius):
+            clear = math.inf  # inside the margin already, and never closer than now
         if self.movers is not None and len(self.moving):
             # the tracked movers too, each step at its time (recoveries bypass the controller)
             rate = float(getattr(getattr(getattr(self.controller, "config", None),
@@ -716,7 +728,7 @@ class _Run:
             traj = np.asarray(ends)[None]
             clear = min(clear, float(predicted_clearance(
                 self.moving, self.pose.as_array(), traj, robot, dt, len(ends) * dt, rate)[0]))
-        return bool(clear > self.parts.safety_margin)
+        return bool(clear > margin)
 
     # 5. move
     def move(self, cmd: Twist, evaluation: Any, sub: np.ndarray, t0: float) -> None:
@@ -848,6 +860,22 @@ class _Run:
             self.rec.event(self.t, "clear", f"forgot {forget.size} sensed obstacle(s) out of "
                                             "view")
         return int(forget.size)
+
+
+def _escapes(poses: np.ndarray, clear: np.ndarray, radius: float) -> bool:
+    """Whether a motion sampled at ``poses`` (M, 3) with footprint clearances ``clear`` (M,)
+    never comes closer to an obstacle than its first pose, and never touches one in between.
+
+    Clearance is 1-Lipschitz in how far any footprint point moves; between two samples that is
+    at most the translation plus ``radius`` (the circumradius) times the turn, so the clearance
+    there is at least the mean of the two ends' less half of that displacement.
+    """
+    if len(clear) < 2:
+        return bool(clear.size and clear[0] > 0.0)
+    step = np.diff(poses, axis=0)
+    moved = np.hypot(step[:, 0], step[:, 1]) + radius * np.abs(wrap_angle(step[:, 2]))
+    between = 0.5 * (clear[:-1] + clear[1:] - moved)
+    return bool(clear.min() >= clear[0] - ESCAPE_TOLERANCE and between.min() > 0.0)
 
 
 def _path_blocked(inflated: OccupancyGrid, pts: np.ndarray) -> bool:
