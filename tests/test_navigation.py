@@ -15,6 +15,7 @@ import pytest
 from groundnav.geometry import point_to_polyline_distance
 from groundnav.navigation.navigator import Navigator, run
 from groundnav.scenarios import get_scenario
+from groundnav.scenarios.scenario import validate_dict
 from groundnav.sim.trace import Outcome
 
 
@@ -212,3 +213,38 @@ def test_no_replan_when_sensed_obstacles_leave_the_path_free() -> None:
     assert trace.outcome == Outcome.REACHED, trace.reason
     assert trace.metrics.sensed_unknown >= 1
     assert trace.metrics.replans == 0
+
+
+def test_lookahead_sight_only_hands_out_sub_goals_in_view() -> None:
+    # a known wall from x = 0 to 7 at y = 5: the path from (2, 2) to (2, 8) bends round its end,
+    # and a 3 m look-ahead along the path lies behind the wall near the bend
+    wall = np.column_stack([np.arange(0.0, 7.01, 0.2), np.full(36, 5.0)])
+    data = {
+        "name": "sight", "start": [2.0, 2.0, 0.0], "goal": [2.0, 8.0],
+        "map": {"bounds": [0, 10, 0, 10], "resolution": 0.1, "walls": True,
+                "obstacles": wall.tolist(), "obstacle_radius": 0.1},
+        "robot": {"shape": "circle", "radius": 0.3, "max_speed": 1.0, "min_speed": -0.3,
+                  "max_yaw_rate_deg": 90, "max_accel": 1.0, "max_delta_yaw_rate_deg": 180},
+        "global_planner": {"type": "astar", "inflation_margin": 0.1},
+        "local_planner": {"type": "dwa", "objective": "ros", "predict_time": 1.0,
+                          "v_resolution": 0.1, "yaw_rate_resolution_deg": 5.0,
+                          "params": {"safety_margin": 0.02, "brake_check": True}},
+        "navigation": {"subgoal_mode": "lookahead", "lookahead": 3.0, "goal_tolerance": 0.5,
+                       "max_time": 60},
+    }
+
+    def hidden(trace) -> int:
+        """Steps whose sub-goal the wall hides from the robot (brute force along the line)."""
+        n = 0
+        for p, sub in zip(trace.poses[:-1], trace.subgoals, strict=True):
+            line = p[:2] + np.linspace(0.0, 1.0, 400)[:, None] * (sub - p[:2])
+            n += int(np.hypot(*(line[:, None, :] - wall[None]).transpose(2, 0, 1)).min() <= 0.1)
+        return n
+
+    plain = run(validate_dict(data, source="sight"))
+    data["navigation"]["lookahead_sight"] = True
+    sighted = run(validate_dict(data, source="sight"))
+    assert plain.outcome == Outcome.REACHED and sighted.outcome == Outcome.REACHED
+    assert hidden(plain) > 10  # the plain look-ahead aims through the wall near the bend
+    assert hidden(sighted) == 0
+    assert sighted.metrics.min_clearance > 0

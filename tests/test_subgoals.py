@@ -101,3 +101,38 @@ def test_set_path_restarts() -> None:
 def test_bad_options_raise_config_error(kwargs: dict) -> None:
     with pytest.raises(ConfigError):
         SubgoalManager(GOAL, path=PATH, **kwargs)
+
+
+# an L-shaped path round a wall: right along y = 0 to x = 2, then up to y = 2 and left to x = 0
+# (the wall fills 0 <= x <= 1.6, 0.5 <= y <= 1.5, between the two legs)
+L_PATH = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0],
+                   [0.0, 2.0]])
+
+
+def _wall_sight(robot: tuple[float, float]):
+    """Whether the straight line from ``robot`` to (x, y) misses the wall (dense sampling)."""
+    def sight(x: float, y: float) -> bool:
+        s = np.linspace(0.0, 1.0, 2001)[:, None]
+        p = np.asarray(robot) + s * (np.array([x, y]) - np.asarray(robot))
+        inside = (p[:, 0] <= 1.6) & (p[:, 1] >= 0.5) & (p[:, 1] <= 1.5)
+        return not inside.any()
+    return sight
+
+
+def test_lookahead_sight_pulls_the_target_back_from_behind_a_wall() -> None:
+    m = SubgoalManager((0.0, 2.0), mode="lookahead", lookahead=2.5, path=L_PATH)
+    m.update((1.0, 0.0))
+    np.testing.assert_allclose(m.current(), [2.0, 2.0])  # 3 m along the path: the plain target
+    m.update((1.0, 0.0), sight=_wall_sight((1.0, 0.0)))
+    # from (1, 0) the line to (2, 2) enters the wall at (1.25, 0.5) and the line to (2, 1) at
+    # (1.5, 0.5); the corner (2, 0) is in view
+    np.testing.assert_allclose(m.current(), [2.0, 0.0])
+
+
+def test_lookahead_sight_keeps_a_visible_target_and_falls_back_when_none_is() -> None:
+    m = SubgoalManager((0.0, 2.0), mode="lookahead", lookahead=2.4, path=L_PATH)
+    m.update((1.9, 0.5), sight=lambda x, y: True)
+    np.testing.assert_allclose(m.current(), [1.0, 2.0])  # 2.5 m on: the plain target, in view
+    m2 = SubgoalManager((0.0, 2.0), mode="lookahead", lookahead=2.5, path=L_PATH)
+    m2.update((1.0, 0.0), sight=lambda x, y: False)
+    np.testing.assert_allclose(m2.current(), [2.0, 2.0])  # nothing in view: the plain target

@@ -17,7 +17,8 @@ sequence of small steps of :class:`_Run`:
    ``replan_period`` s, switching only when the new route is shorter by ``replan_margin``:
    hysteresis against flip-flopping between two routes);
 3. **sub-goals**: the sub-goal manager advances (stride / lookahead / final goal only) and skips
-   a sub-goal that became occupied or that the robot cannot turn into;
+   a sub-goal that became occupied or that the robot cannot turn into; with
+   ``navigation.lookahead_sight`` the look-ahead target is one the robot sees in a straight line;
 4. **command**: the local planner picks a command towards the current sub-goal, or an active
    recovery behaviour overrides it;
 5. **move**: the robot moves (unicycle model) and the true world checks the motion for collision
@@ -616,9 +617,15 @@ class _Run:
     # 3. sub-goals
     def update_subgoals(self) -> np.ndarray:
         """Advance the sub-goal manager; the sub-goal to steer to."""
-        self.mgr.update(self.xy, blocked=self._blocked)
+        sight = self._sees if self.nav.lookahead_sight and self.map is not None else None
+        self.mgr.update(self.xy, blocked=self._blocked, sight=sight)
         self._skip_unturnable()
         return self.mgr.current()
+
+    def _sees(self, x: float, y: float) -> bool:
+        """Whether the straight line from the robot to (x, y) is free in the inflated map
+        (cells next to the robot's own excepted, as for a blocked path)."""
+        return not _path_blocked(self.inflated, np.array([self.xy, (x, y)], dtype=float))
 
     def _skip_unturnable(self) -> None:
         """Pass intermediate sub-goals the robot cannot turn into at its current speed.

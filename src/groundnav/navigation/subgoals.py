@@ -21,7 +21,9 @@ class SubgoalManager:
     passed it: missed sub-goals are pruned, not chased); ``lookahead`` picks the first path
     point more than ``lookahead`` metres (along the path) beyond the robot's projection on the
     path, pruning passed points; ``final`` (follow_global off) gives only the final goal.
-    A sub-goal for which ``blocked(x, y)`` is true is skipped (never the final goal).
+    A sub-goal for which ``blocked(x, y)`` is true is skipped (never the final goal). In
+    lookahead mode, ``update(..., sight=...)`` pulls the target back along the path to the
+    farthest point the robot sees in a straight line (see :meth:`update`).
 
     Parameters
     ----------
@@ -137,6 +139,7 @@ class SubgoalManager:
         self,
         xy: tuple[float, float],
         blocked: Callable[[float, float], bool] | None = None,
+        sight: Callable[[float, float], bool] | None = None,
     ) -> int:
         """Advance past reached (and blocked) sub-goals; returns how many were reached now.
 
@@ -146,6 +149,13 @@ class SubgoalManager:
             Robot position (x, y) in m.
         blocked : callable or None
             ``blocked(x, y) -> bool``; sub-goals it flags are skipped (never the final goal).
+        sight : callable or None
+            Lookahead mode only: ``sight(x, y) -> bool``, whether the straight line from the
+            robot to the path point (x, y) is free. The target is then the farthest path
+            point within the lookahead that passes (the plain lookahead target when none
+            does): where the path bends round an obstacle, a target behind the obstacle
+            would pull a controller that measures straight-line distances (the ``ros``
+            objective) against it.
 
         Returns
         -------
@@ -167,7 +177,7 @@ class SubgoalManager:
         if len(self.path) >= 2:
             self._progress = self._project(p)
         if self.mode == "lookahead" and len(self.path) >= 2:
-            self._update_lookahead(blocked)
+            self._update_lookahead(blocked, sight)
             passed = self._progress - before
             self.reached += passed
             return passed
@@ -235,9 +245,11 @@ class SubgoalManager:
         self._t = float(t[k])
         return self._progress + k
 
-    def _update_lookahead(self, blocked: Callable[[float, float], bool] | None) -> None:
+    def _update_lookahead(self, blocked: Callable[[float, float], bool] | None,
+                          sight: Callable[[float, float], bool] | None = None) -> None:
         """Target = first path point more than ``lookahead`` m along the path from the robot's
-        projection; points before the projection are pruned (never handed out again)."""
+        projection (with ``sight``: the farthest one up to there in straight view); points
+        before the projection are pruned (never handed out again)."""
         pts = self.path
         k = self._progress
         seg = np.hypot(*np.diff(pts[k:], axis=0).T) if k < len(pts) - 1 else np.zeros(0)
@@ -246,6 +258,8 @@ class SubgoalManager:
             along = along - getattr(self, "_t", 0.0) * seg[0]
         cand = np.flatnonzero(along > self.lookahead)
         j = len(pts) - 1 if cand.size == 0 else k + int(cand[0])
+        if sight is not None:
+            j = self._in_sight(j, sight)
         while blocked is not None and j < len(pts) - 1 and blocked(*map(float, pts[j])):
             j += 1
             self.skipped += 1
@@ -253,3 +267,10 @@ class SubgoalManager:
         goal = np.asarray(self.goal, dtype=float)[None]
         self.waypoints = goal if np.allclose(target, goal[0]) else np.vstack([target[None], goal])
         self.index = 0
+
+    def _in_sight(self, j: int, sight: Callable[[float, float], bool]) -> int:
+        """The farthest path index in ``(progress, j]`` that ``sight`` passes, else ``j``."""
+        for i in range(j, self._progress, -1):
+            if sight(*map(float, self.path[i])):
+                return i
+        return j

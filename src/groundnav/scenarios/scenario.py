@@ -308,6 +308,8 @@ class NavigationSpec(BaseModel):
     replan_period, stuck_time) up to one day, 86400 s; waypoint_stride up to 1,000,000.
     ``replanner``: ``full`` plans every replan from scratch; ``dstar-lite`` keeps one D* Lite
     search alive for the run and repairs it with the cells the sensor changed.
+    ``lookahead_sight``: in lookahead mode, the target is the farthest path point within the
+    lookahead that the robot sees in a straight line through the inflated map.
     """
 
     model_config = _STRICT
@@ -316,6 +318,7 @@ class NavigationSpec(BaseModel):
     subgoal_mode: Literal["stride", "lookahead"] = "stride"
     waypoint_stride: int = Field(1, ge=1, le=1_000_000, description="path points, 1 .. 1e6")
     lookahead: float = Field(1.5, gt=0, le=MAX_DISTANCE, description="m, up to 1000")
+    lookahead_sight: bool = False
     subgoal_tolerance: float = Field(0.5, gt=0, le=MAX_DISTANCE, description="m, up to 1000")
     goal_tolerance: float = Field(0.5, gt=0, le=MAX_DISTANCE, description="m, up to 1000")
     max_time: float = Field(120.0, gt=0, le=MAX_TIME, description="s, up to 86400 (a day)")
