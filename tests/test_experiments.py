@@ -359,6 +359,35 @@ def test_barn_scenario_matches_data(shared_data: Path) -> None:
     assert (rect.robot.length, rect.robot.width) == (0.51, 0.43)
 
 
+def _box_clearance(poses: np.ndarray, length: float, width: float, centres: np.ndarray,
+                   radius: float) -> float:
+    """Brute force: min over poses and cylinders of the rectangle-to-cylinder gap (m)."""
+    rel = centres[None, :, :] - poses[:, None, :2]
+    c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
+    lx, ly = c * rel[..., 0] + s * rel[..., 1], -s * rel[..., 0] + c * rel[..., 1]
+    dx = np.maximum(np.abs(lx) - length / 2, 0.0)
+    dy = np.maximum(np.abs(ly) - width / 2, 0.0)
+    return float((np.hypot(dx, dy) - radius).min())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("world", [58, 176, 286])
+def test_barn_rectangle_passes_the_worlds_where_it_could_not_turn(shared_data: Path,
+                                                                    world: int) -> None:
+    # with shortest-path plans the rectangle was led into gaps it could not turn in: stuck in
+    # 58 and 286, timed out in 176 (issue 10); the BARN defaults plan with graded costs
+    import groundnav as gn
+
+    barn = shared_data / "barn"
+    if not list(barn.glob("barn_cylinders*.npz")):
+        pytest.skip("BARN data not found")
+    cylinders, _ = load_barn(barn)
+    trace = gn.run(barn_scenario(world, cylinders[world], robot="rectangle"))
+    assert trace.outcome.value == "reached", trace.reason
+    assert np.hypot(*(trace.poses[-1, :2] - np.asarray(BARN_GOAL))) <= 1.0
+    assert _box_clearance(trace.poses, 0.51, 0.43, np.asarray(cylinders[world]), 0.075) > 0
+
+
 def test_bench_barn_totals_with_fake_runs(shared_data: Path, tmp_path: Path) -> None:
     barn = shared_data / "barn"
     if not list(barn.glob("barn_cylinders*.npz")):

@@ -42,10 +42,18 @@ BARN_DEFAULTS: dict[str, Any] = {
     "predict_time": 1.0,
     "obstacle_cost_gain": 0.145,
     "lookahead": 1.9,
+    # the look-ahead target is the farthest point of it in straight view (a target behind the
+    # cylinders a path bends round pulls the ros objective's goal distance against them)
+    "lookahead_sight": True,
     "brake_check": True,
     "stuck_time": 10.0,
     "stuck_distance": 0.3,
     "inflation_margin": 0.1,
+    # graded global costs (ROS inflation layer, neutral cost 50): the path keeps off the
+    # cylinders where it can, so the rectangle is not led into gaps it cannot turn in (with
+    # shortest paths it was stuck in worlds 58 and 286 and timed out in 176); 0.5, 1 and 2
+    # all give 150/150 on the even worlds for both robots, 0.5 the best score
+    "cost_weight": 0.5,
 }
 
 BARN_COLS = ("world", "outcome", "success", "collision", "timeout", "time", "t_opt", "score",
@@ -157,7 +165,8 @@ def barn_scenario(
                   "max_accel": BARN_DEFAULTS["max_accel"],
                   "max_delta_yaw_rate_deg": BARN_DEFAULTS["max_delta_yaw_rate_deg"]},
         "global_planner": {"type": "astar", "weight": 1.0,
-                           "inflation_margin": BARN_DEFAULTS["inflation_margin"]},
+                           "inflation_margin": BARN_DEFAULTS["inflation_margin"],
+                           "cost_weight": BARN_DEFAULTS["cost_weight"]},
         "local_planner": {"type": controller, "objective": objective, "v_resolution": 0.1,
                           "yaw_rate_resolution_deg": 5.0, "dt": 0.1,
                           "predict_time": BARN_DEFAULTS["predict_time"],
@@ -166,6 +175,7 @@ def barn_scenario(
                           "params": params},
         "navigation": {"follow_global": True, "subgoal_mode": "lookahead",
                        "lookahead": BARN_DEFAULTS["lookahead"],
+                       "lookahead_sight": BARN_DEFAULTS["lookahead_sight"],
                        "subgoal_tolerance": 0.5, "goal_tolerance": 1.0, "max_time": 100.0,
                        "stuck_time": BARN_DEFAULTS["stuck_time"],
                        "stuck_distance": BARN_DEFAULTS["stuck_distance"]},
@@ -338,7 +348,7 @@ def bench_barn(
     (:data:`~groundnav.experiments.execution.DEFAULT_RUN_FN`). Writes ``barn.csv``, ``barn.md``,
     ``barn.png`` (time and score per world) and ``failed/world_<i>.png`` (plot_run) into ``out``.
     With the defaults (circle robot, ``ros`` objective, :data:`BARN_DEFAULTS`) the 150 even
-    worlds give 150/150 reached, 0 collisions, mean score 0.48 (rectangle: 147/150, 0.48; see
+    worlds give 150/150 reached, 0 collisions, mean score 0.495 (rectangle: 150/150, 0.491; see
     the README's Results).
     """
     from groundnav.experiments.execution import RunResult, Task, drive, execute
