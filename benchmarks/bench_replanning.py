@@ -295,7 +295,8 @@ def barn(worlds: str) -> None:
     for w in parse_worlds(worlds):
         if w not in data.cylinders:
             continue
-        sc = barn_scenario(w, data.cylinders[w])
+        # D* Lite replans lengths only, so both modes plan shortest paths (cost_weight 0)
+        sc = barn_scenario(w, data.cylinders[w]).with_overrides({"global_planner.cost_weight": 0})
         r, full_trace = _runs(sc, blocked)
         _replay(sc, full_trace, every)
         rows.append(r)

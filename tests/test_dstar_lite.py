@@ -249,6 +249,17 @@ def test_dstar_lite_replanner_needs_a_grid_planner() -> None:
         validate_dict(data, source="test")
 
 
+def test_dstar_lite_replanner_refuses_graded_costs() -> None:
+    """D* Lite replans lengths, so a weighted global plan would silently be replanned unweighted."""
+    data = gn.get_scenario("subgoal-12x12").model_dump()
+    data["navigation"]["replanner"] = "dstar-lite"
+    data["global_planner"].update(type="astar", cost_weight=0.5, inflation_radius=1.0)
+    with pytest.raises(ConfigError, match=r"needs global_planner.cost_weight 0, got 0.5"):
+        validate_dict(data, source="test")
+    data["global_planner"]["cost_weight"] = 0.0
+    assert validate_dict(data, source="test").navigation.replanner == "dstar-lite"
+
+
 def test_failed_margin_searches_are_counted() -> None:
     from groundnav.navigation.replanning import plan_counted
     from groundnav.planning.factories import PreferClearance

@@ -466,6 +466,16 @@ class Scenario(BaseModel):
             )
         return self
 
+    @model_validator(mode="after")
+    def _dstar_plans_lengths(self) -> Scenario:
+        cw = self.global_planner.cost_weight
+        if self.navigation.replanner == "dstar-lite" and cw > 0:
+            raise ValueError(
+                "navigation.replanner 'dstar-lite' replans shortest paths only; it needs "
+                f"global_planner.cost_weight 0, got {cw:g} (or use navigation.replanner: full)"
+            )
+        return self
+
     # ------------------------------------------------------------------ helpers
     def map_path(self) -> FsPath | None:
         """The map file resolved against the scenario file's folder (None: no map file).
