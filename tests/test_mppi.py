@@ -27,10 +27,12 @@ from groundnav.control.mppi_critics import (
     local_path,
 )
 from groundnav.control.mppi_rollout import (
+    SMALL_TURN,
     ObstacleHash,
     evaluate,
     polyline_distance,
     pursuit_sequences,
+    sample_evaluate,
 )
 from groundnav.control.obstacles import PointObstacles
 from groundnav.costmap import Costmap
@@ -157,7 +159,7 @@ def test_compiled_critics_equal_the_numpy_formulas():
     np.testing.assert_array_equal(scored(CostCritic(1.0, 0.55, 3.0), traj, **kw), want)
     want = np.hypot(traj[:, :, 0] - 1.0, traj[:, :, 1]).mean(axis=1)
     got = scored(GoalCritic(threshold=20.0), traj, goal=(1.0, 0.0), **kw)
-    np.testing.assert_array_equal(got, want)
+    np.testing.assert_allclose(got, want, rtol=1e-14, atol=0.0)  # sqrt(dx^2 + dy^2), not hypot
     want = np.maximum(-controls[:, :, 0], 0.0).sum(axis=1) * dt
     np.testing.assert_array_equal(scored(PreferForwardCritic(), traj, **kw), want)
     want = np.abs(raw - controls).sum(axis=(1, 2)) * dt
@@ -208,6 +210,54 @@ def test_pose_clearance_matches_obstacles_py(robot):
         p = r.step_array(p, u[:, t], 0.1)
         np.testing.assert_allclose(traj[:, t], p, atol=1e-12)
     assert np.all((hit < 12) == (slack <= 0))
+
+
+@pytest.mark.parametrize("dt", [0.1, 0.6])  # turns below and above SMALL_TURN
+def test_rollout_is_robot_step_for_small_and_large_turns(dt):
+    rng = np.random.default_rng(8)
+    raw = rng.normal(0.0, 2.0, (30, 20, 2))
+    lim = np.array([-0.5, 1.0, 2.5, 2.0, 10.0])
+    state = np.array([0.3, -0.1, 2.0, 0.2, 0.5])
+    geom = np.array([0.0, 0.25, 0.0, 0.0, 0.25, 0.05])
+    u, traj, *_ = evaluate(state, raw, lim, dt, ObstacleHash(np.zeros((0, 2)), 0.05, 1.0),
+                           geom, 0.02, np.zeros(3), 0.5)
+    turns = np.abs(u[:, :, 1]) * dt
+    assert (turns > SMALL_TURN).any() == (dt > 0.5) and (turns <= SMALL_TURN).any()
+    p = np.tile(state[:3], (30, 1))
+    for t in range(20):
+        p = DISC.step_array(p, u[:, t], dt)
+        np.testing.assert_allclose(traj[:, t, :2], p[:, :2], rtol=0, atol=1e-13)
+        np.testing.assert_array_equal(traj[:, t, 2], p[:, 2])
+
+
+@pytest.mark.parametrize("robot", [DISC, BOX], ids=["circle", "rectangle"])
+def test_sums_of_the_pass_are_what_the_critics_compute(robot):
+    """The obstacle, prefer-forward and constraint critics give the same numbers from the
+    compiled pass's sums as from the arrays (which the tests above check by hand and
+    against NumPy), serial and threaded, with collisions and reversing in the batch."""
+    rng = np.random.default_rng(4)
+    pts = rng.uniform(-1.5, 1.5, (60, 2))
+    pts = pts[np.hypot(*pts.T) > 0.6]
+    lim = np.array([-0.5, 1.0, 1.0, 0.5, 2.0])
+    r = robot
+    geom = np.array([0.0 if r.shape == "circle" else 1.0, r.radius, r.length / 2, r.width / 2,
+                     r.footprint_radius, 0.05])
+    mean = np.tile([0.2, 0.0], (15, 1))
+    state = np.array([0.0, 0.0, 0.4, 0.1, 0.0])
+    out = [sample_evaluate(state, mean[None], mean, np.array([0.6, 0.8]), 3, 400, lim, 0.1,
+                           ObstacleHash(pts, 0.05, 0.6), geom, 0.02, np.zeros(3), 0.45, par,
+                           0.3) for par in (False, True)]
+    for a, b in zip(*out, strict=True):
+        np.testing.assert_array_equal(a, b)
+    raw, u, traj, clear, slack, hit, sums = out[0]
+    assert (hit < 15).any() and (hit == 15).any() and (u[:, :, 0] < 0).any()
+    for critic in (ObstacleCritic(1.0, 0.3, 20.0), PreferForwardCritic(), ConstraintCritic()):
+        got = []
+        for s in (None, sums):
+            critic.prepare(MPPIContext(state[:3], np.zeros(2), np.zeros((2, 2)), raw, u, clear,
+                                       slack, hit, r, 0.1, None, s, 0.3))
+            got.append(critic.score(traj))
+        np.testing.assert_array_equal(got[0], got[1])
 
 
 def test_polyline_distance_against_brute_force():

@@ -10,16 +10,19 @@ One control step:
 
 1. warm start: the previous optimal (v, omega) sequence shifted by one step (its last control
    repeated);
-2. sample K sequences around it with seeded Gaussian noise (``v_std``, ``omega_std`` per step);
-   some samples are deterministic: the warm start itself and a coarse grid of constant (v,
-   omega) commands (DWA's arcs: 5-6 speeds from min to max, braking included, x 9 yaw rates).
-   and three sequences that chase the path (a heading controller towards a point 0.4, 0.8 and
-   1.5 m ahead, :func:`~groundnav.control.mppi_rollout.pursuit_sequences`). Gaussian noise
-   around a slow warm start rarely holds a turn for long, so without these MPPI stalls in a
-   pocket whose way out starts with a turn in place;
+2. sample K sequences around it with seeded Gaussian noise (``v_std``, ``omega_std`` per step),
+   drawn inside the compiled pass of step 3 from one stream per sample
+   (:mod:`groundnav.control.mppi_noise`); some samples are deterministic: the warm start
+   itself, a coarse grid of constant (v, omega) commands (DWA's arcs: 5-6 speeds from min to
+   max, braking included, x 9 yaw rates) and three sequences that chase the path (a heading
+   controller towards a point 0.4, 0.8 and 1.5 m ahead,
+   :func:`~groundnav.control.mppi_rollout.pursuit_sequences`). Gaussian noise around a slow
+   warm start rarely holds a turn for long, so without these MPPI stalls in a pocket whose way
+   out starts with a turn in place;
 3. clip every sequence step by step to the robot's real limits (speed, yaw rate, acceleration,
    angular acceleration), roll out, and compute each pose's exact footprint clearance
-   (:mod:`groundnav.control.mppi_rollout`, one compiled pass);
+   (:mod:`groundnav.control.mppi_rollout`, one compiled pass, which also sums what the
+   obstacle, prefer-forward and constraint critics need);
 4. score with the critics (:mod:`groundnav.control.mppi_critics`); a rollout whose first step
    comes within ``safety_margin`` of an obstacle costs ``inf``, a later violation
    ``collision_cost`` scaled by how soon it happens;
@@ -33,7 +36,8 @@ One control step:
    so with unchanged obstacles there is always a clear way to stop.
 
 The first control of the chosen sequence is the command. Randomness comes only from a NumPy
-Generator seeded with the scenario's seed at ``reset()``, so a run is reproducible.
+Generator seeded with the scenario's seed at ``reset()`` (one 64-bit word of it seeds each
+step's noise streams), so a run is reproducible, serial or threaded.
 
 Path use: the path critics follow ``path`` (the rest of the global path). When there is none
 (a scenario without a global planner), the controller follows the straight line from the robot
@@ -60,7 +64,12 @@ from groundnav.control.mppi_critics import (
     PathFollowCritic,
     PreferForwardCritic,
 )
-from groundnav.control.mppi_rollout import ObstacleHash, evaluate, pursuit_sequences
+from groundnav.control.mppi_rollout import (
+    ObstacleHash,
+    evaluate,
+    pursuit_sequences,
+    sample_evaluate,
+)
 from groundnav.control.obstacles import (
     GridObstacles,
     MovingObstacles,
@@ -365,6 +374,7 @@ class MPPIPlanner:
         ws = np.linspace(-lim.max_yaw_rate, lim.max_yaw_rate, 9)
         arcs = np.array([(v, w) for v in vs for w in ws])
         self._arcs = arcs[: max(cfg.batch_size - 1, 0)]
+        self._std = np.array([cfg.v_std, cfg.omega_std])
         self._sg = savgol_weights(cfg.sg_window, min(cfg.sg_order, cfg.sg_window - 1))
         self._cache: tuple[object, ObstacleHash, Costmap | None] | None = None
         self.reset()
@@ -446,20 +456,16 @@ class MPPIPlanner:
 
         mean = self._warm_start(twist)
         k, n_t = cfg.batch_size, cfg.time_steps
-        noise = self._rng.standard_normal((k, n_t, 2), dtype=np.float32)
-        np.multiply(noise, np.array([cfg.v_std, cfg.omega_std], dtype=np.float32), out=noise)
-        raw = np.add(mean, noise, out=np.empty((k, n_t, 2)))  # no (K, T, 2) temporaries
-        raw[0] = mean
-        raw[1: 1 + len(self._arcs)] = self._arcs[:, None, :]
-        n_fixed = 1 + len(self._arcs)
-        if k >= n_fixed + len(PURSUIT_LOOKAHEADS):
-            raw[n_fixed: n_fixed + len(PURSUIT_LOOKAHEADS)] = pursuit_sequences(
-                state, self._limits, cfg.dt, n_t, route, PURSUIT_LOOKAHEADS)
-        u, traj, clear, slack, hit = evaluate(state, raw, self._limits, cfg.dt, hashed,
-                                              self._geom_of(hashed), cfg.safety_margin, goal3,
-                                              self._cutoff, cfg.parallel)
+        fixed = [mean[None], np.broadcast_to(self._arcs[:, None, :], (len(self._arcs), n_t, 2))]
+        if k >= 1 + len(self._arcs) + len(PURSUIT_LOOKAHEADS):
+            fixed.append(pursuit_sequences(state, self._limits, cfg.dt, n_t, route,
+                                           PURSUIT_LOOKAHEADS))
+        raw, u, traj, clear, slack, hit, sums = sample_evaluate(
+            state, np.concatenate(fixed), mean, self._std, self._rng.bit_generator.random_raw(),
+            k, self._limits, cfg.dt, hashed, self._geom_of(hashed), cfg.safety_margin, goal3,
+            self._cutoff, cfg.parallel, cfg.repulsion_distance)
         ctx = MPPIContext(state[:3].copy(), route[-1].copy(), route, raw, u, clear, slack, hit,
-                          self.robot, cfg.dt, costmap)
+                          self.robot, cfg.dt, costmap, sums, cfg.repulsion_distance)
         scores, cost = self._score(ctx, traj)
         if moving is not None and len(moving):
             ahead = self._predicted(moving, state[:3], traj)

@@ -7,9 +7,12 @@ ConstraintCritic), re-implemented from their documented behaviour, not copied; w
 data differs (goals without a yaw, point obstacles next to grids) the critic says how.
 
 The per-pose arithmetic of the critics that run every step is compiled (numba), one pass over
-(K, T) without temporaries; the sums reproduce NumPy's pairwise summation, so the scores are the
-same numbers NumPy's ``mean`` / ``sum`` gives (the cost critic's ``exp`` stays in NumPy: its SIMD
-``exp`` differs from libm's in the last bit).
+(K, T) without temporaries; the sums reproduce NumPy's pairwise summation
+(:mod:`groundnav.control.mppi_sums`), so the scores are the same numbers NumPy's ``mean`` /
+``sum`` gives (the cost critic's ``exp`` stays in NumPy: its SIMD ``exp`` differs from libm's in
+the last bit; distances are ``sqrt(dx^2 + dy^2)``, within an ulp of ``hypot``). The obstacle,
+prefer-forward and constraint critics read the sums the rollout pass already made
+(``MPPIContext.sums``) when the planner provides them, the same numbers without another pass.
 
 Lifecycle as DWA's critics (:mod:`groundnav.control.critics`): ``prepare(context)`` once per
 control step, ``score(trajectories) -> (K,)`` unweighted, ``inf`` = inadmissible, ``debrief``
@@ -27,6 +30,8 @@ import numpy as np
 from numba import njit
 
 from groundnav.control.mppi_rollout import polyline_distance
+from groundnav.control.mppi_sums import maximum as _maximum
+from groundnav.control.mppi_sums import pairwise_sum as _pairwise_sum
 from groundnav.control.window import kernel_array
 from groundnav.costmap import INSCRIBED, MAX_NON_LETHAL, Costmap
 from groundnav.robot import RobotModel
@@ -46,79 +51,24 @@ __all__ = [
 ]
 
 
-@njit(cache=True, inline="always")
-def _maximum(a, b):  # pragma: no cover - compiled
-    """``np.maximum(a, b)`` for numbers (b when equal: max(-0.0, 0.0) is 0.0)."""
-    return a if a > b else b
-
-
 @njit(cache=True)
-def _block_sum(a, lo, n):  # pragma: no cover - compiled
-    """NumPy's sum of a[lo:lo+n] for n <= 128: sequential below 8, else eight running sums."""
-    if n < 8:
-        res = 0.0
-        for i in range(n):
-            res += a[lo + i]
-        return res
-    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
-    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
-    m = n - n % 8
-    for i in range(lo + 8, lo + m, 8):
-        r0 += a[i]
-        r1 += a[i + 1]
-        r2 += a[i + 2]
-        r3 += a[i + 3]
-        r4 += a[i + 4]
-        r5 += a[i + 5]
-        r6 += a[i + 6]
-        r7 += a[i + 7]
-    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-    for i in range(lo + m, lo + n):
-        res += a[i]
-    return res
-
-
-@njit(cache=True)
-def _pairwise_sum(a, lo, n):  # pragma: no cover - compiled
-    """Sum of a[lo:lo+n] in NumPy's order (``pairwise_sum`` in its ``loops_utils``: blocks of
-    at most 128, halves beyond), so a compiled mean equals NumPy's; the halving runs on an
-    explicit stack (numba's cache does not take recursive functions)."""
-    if n <= 128:
-        return _block_sum(a, lo, n)
-    todo_lo = np.empty(128, dtype=np.int64)
-    todo_n = np.empty(128, dtype=np.int64)
-    todo_joined = np.empty(128, dtype=np.bool_)
-    vals = np.empty(128)
-    top, nv = 1, 0
-    todo_lo[0], todo_n[0], todo_joined[0] = lo, n, False
-    while top > 0:
-        top -= 1
-        b_lo, b_n, joined = todo_lo[top], todo_n[top], todo_joined[top]
-        if b_n <= 128:
-            vals[nv] = _block_sum(a, b_lo, b_n)
-            nv += 1
-        elif joined:
-            vals[nv - 2] = vals[nv - 2] + vals[nv - 1]
-            nv -= 1
-        else:
-            n2 = b_n // 2
-            n2 -= n2 % 8
-            todo_lo[top], todo_n[top], todo_joined[top] = b_lo, b_n, True
-            todo_lo[top + 1], todo_n[top + 1], todo_joined[top + 1] = b_lo + n2, b_n - n2, False
-            todo_lo[top + 2], todo_n[top + 2], todo_joined[top + 2] = b_lo, n2, False
-            top += 3
-    return vals[0]
-
-
-@njit(cache=True)
-def _obstacle_scores(clear, hit, repulsion, collision):  # pragma: no cover - compiled
+def _repulsion_means(clear, repulsion):  # pragma: no cover - compiled
     k_n, n_t = clear.shape
     out = np.empty(k_n)
     row = np.empty(n_t)
     for k in range(k_n):
         for t in range(n_t):
             row[t] = _maximum(0.0, 1.0 - _maximum(clear[k, t], 0.0) / repulsion)
-        m = _pairwise_sum(row, 0, n_t) / n_t
+        out[k] = _pairwise_sum(row, 0, n_t) / n_t
+    return out
+
+
+@njit(cache=True)
+def _with_collisions(means, hit, n_t, collision):  # pragma: no cover - compiled
+    """The obstacle score from the mean repulsion: + collision ((T - hit) / T)^2, inf at 0."""
+    out = np.empty(means.size)
+    for k in range(means.size):
+        m = means[k]
         if hit[k] < n_t:
             late = (n_t - hit[k]) / n_t
             m += collision * late * late
@@ -161,7 +111,8 @@ def _point_distance_means(traj, tx, ty):  # pragma: no cover - compiled
     row = np.empty(n_t)
     for k in range(k_n):
         for t in range(n_t):
-            row[t] = math.hypot(traj[k, t, 0] - tx, traj[k, t, 1] - ty)
+            dx, dy = traj[k, t, 0] - tx, traj[k, t, 1] - ty
+            row[t] = math.sqrt(dx * dx + dy * dy)  # libm's hypot costs 4x, for no gain here
         out[k] = _pairwise_sum(row, 0, n_t) / n_t
     return out
 
@@ -217,6 +168,14 @@ class MPPIContext:
         Step (s).
     costmap : Costmap or None
         The graded costmap when the obstacles are a grid.
+    sums : (K, 3) or None
+        What the compiled pass summed on the way (:func:`mppi_rollout.sample_evaluate`): per
+        sample the mean repulsion ``max(0, 1 - max(clearance, 0) / sums_repulsion)``, the sum
+        of ``max(-v, 0)`` and the sum of ``|raw - controls|`` over (v, omega); NumPy's
+        pairwise order, so they equal what the critics would compute from the arrays. None:
+        the critics compute them.
+    sums_repulsion : float
+        The repulsion distance (m) column 0 of ``sums`` was made with.
     """
 
     pose: np.ndarray
@@ -230,6 +189,8 @@ class MPPIContext:
     robot: RobotModel
     dt: float
     costmap: Costmap | None = None
+    sums: np.ndarray | None = None
+    sums_repulsion: float = math.nan
 
     @property
     def goal_distance(self) -> float:
@@ -289,8 +250,12 @@ class ObstacleCritic(MPPICritic):
 
     def score(self, trajectories: np.ndarray) -> np.ndarray:
         ctx = self.ctx
-        return _obstacle_scores(kernel_array(ctx.clearance), kernel_array(ctx.hit, np.int64),
-                                self.repulsion_distance, self.collision_cost)
+        if ctx.sums is not None and ctx.sums_repulsion == self.repulsion_distance:
+            means = kernel_array(ctx.sums[:, 0])
+        else:
+            means = _repulsion_means(kernel_array(ctx.clearance), self.repulsion_distance)
+        return _with_collisions(means, kernel_array(ctx.hit, np.int64), ctx.clearance.shape[1],
+                                self.collision_cost)
 
 
 class CostCritic(MPPICritic):
@@ -452,6 +417,8 @@ class PreferForwardCritic(MPPICritic):
 
     def score(self, trajectories: np.ndarray) -> np.ndarray:
         ctx = self.ctx
+        if ctx.sums is not None:
+            return ctx.sums[:, 1] * float(ctx.dt)
         return _reverse_sums(kernel_array(ctx.controls), float(ctx.dt))
 
 
@@ -466,4 +433,6 @@ class ConstraintCritic(MPPICritic):
 
     def score(self, trajectories: np.ndarray) -> np.ndarray:
         ctx = self.ctx
+        if ctx.sums is not None:
+            return ctx.sums[:, 2] * float(ctx.dt)
         return _excess_sums(kernel_array(ctx.raw), kernel_array(ctx.controls), float(ctx.dt))

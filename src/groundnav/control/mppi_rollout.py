@@ -4,7 +4,10 @@ every pose its exact footprint clearance from a spatial hash of the obstacles.
 One pass per sample (optionally split over numba's threads; each sample writes only its own
 rows, so the result does not depend on the thread count): the sequence is clipped step by step
 to the speed, yaw-rate and acceleration limits (from the current twist), integrated with the
-``robot.py`` Euler model (yaw first, then straight along the new heading), and each pose's
+``robot.py`` Euler model (yaw first, then straight along the new heading; the heading's cosine
+and sine after the first step are rotated by each step's turn with Taylor polynomials, whose
+truncation error is below 1e-16 for turns up to ``SMALL_TURN``, instead of calling libm: the
+poses stay within ~1e-15 m of ``robot.step``'s), and each pose's
 clearance to the obstacle discs is computed exactly for a circle or a rectangle, up to a cutoff
 (beyond it the clearance is reported as the cutoff).
 
@@ -30,9 +33,12 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from groundnav.control.mppi_noise import ZF, ZX, candidate, next_word, rest, stream_state
+from groundnav.control.mppi_sums import maximum, pairwise_sum
 from groundnav.control.window import kernel_array
 
-__all__ = ["ObstacleHash", "evaluate", "polyline_distance", "pursuit_sequences"]
+__all__ = ["ObstacleHash", "evaluate", "polyline_distance", "pursuit_sequences",
+           "sample_evaluate"]
 
 
 class ObstacleHash:
@@ -72,6 +78,15 @@ class ObstacleHash:
     def hash_params(self) -> np.ndarray:
         """(x_lo, y_lo, 1/cell, nx, ny) for the kernels."""
         return np.array([self.origin[0], self.origin[1], 1.0 / self.cell, self.nx, self.ny])
+
+
+#: Largest |yaw change| per step (rad) rotated by the Taylor polynomials below (their
+#: truncation error there is under 1e-16); larger turns call cos and sin.
+SMALL_TURN = 0.5
+_S3, _S5, _S7, _S9, _S11, _S13 = (-1.0 / 6, 1.0 / 120, -1.0 / 5040, 1.0 / 362880,
+                                  -1.0 / 39916800, 1.0 / 6227020800)
+_C2, _C4, _C6, _C8, _C10, _C12, _C14 = (-0.5, 1.0 / 24, -1.0 / 720, 1.0 / 40320,
+                                        -1.0 / 3628800, 1.0 / 479001600, -1.0 / 87178291200)
 
 
 @njit(cache=True, inline="always")
@@ -128,8 +143,9 @@ def _clip(u, prev, lo, hi, step):  # pragma: no cover - compiled
 
 @njit(cache=True, inline="always")
 def _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goal, cutoff,
-            c0, u, traj, clear, slack, hit):  # pragma: no cover - compiled
-    """Clip, roll out and check sample ``k`` (see :func:`evaluate`).
+            c0, u, traj, clear, slack, hit, repulsion, sums, scratch):  # pragma: no cover
+    """Clip, roll out and check sample ``k`` (see :func:`evaluate`), and make its sums
+    (:func:`sample_evaluate`) in ``scratch`` (4 T).
 
     The controls are clipped one step ahead, so that for a rectangle the clearance after step
     t (heading yaw_t+1) and the one before the turn of step t+1 (same position, heading
@@ -158,6 +174,9 @@ def _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goa
     for t in range(n_t):
         u[k, t, 0] = v
         u[k, t, 1] = w
+        scratch[n_t + t] = maximum(-v, 0.0)
+        scratch[2 * n_t + 2 * t] = abs(raw[k, t, 0] - v)
+        scratch[2 * n_t + 2 * t + 1] = abs(raw[k, t, 1] - w)
         if circle:
             half = 0.5 * abs(v) * dt
             short = rad - math.sqrt(rad * rad - half * half) if half < rad else half
@@ -179,8 +198,17 @@ def _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goa
         if more:
             v = _clip(raw[k, t + 1, 0], v, lim[0], lim[1], lim[3] * dt)
             w = _clip(raw[k, t + 1, 1], w, -lim[2], lim[2], lim[4] * dt)
-            yaw_new = yaw + w * dt
-            cn, sn = math.cos(yaw_new), math.sin(yaw_new)
+            turn = w * dt
+            yaw_new = yaw + turn
+            if abs(turn) <= SMALL_TURN:  # rotate (cn, sn) by the turn: no libm call
+                t2 = turn * turn
+                st = turn * (1.0 + t2 * (_S3 + t2 * (_S5 + t2 * (_S7 + t2 * (_S9 + t2 * (
+                    _S11 + t2 * _S13))))))
+                ct = 1.0 + t2 * (_C2 + t2 * (_C4 + t2 * (_C6 + t2 * (_C8 + t2 * (
+                    _C10 + t2 * (_C12 + t2 * _C14))))))
+                cn, sn = cn * ct - sn * st, sn * ct + cn * st
+            else:
+                cn, sn = math.cos(yaw_new), math.sin(yaw_new)
         # _clearance at (x, y) written out, for a rectangle with both headings (after this
         # step's turn, cc, and after the next one's, ci) in one pass: as an inlined call
         # (numba's inline="always", array arguments) it cost more than the rest of the pass
@@ -219,6 +247,7 @@ def _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goa
         traj[k, t, 1] = y
         traj[k, t, 2] = yaw
         clear[k, t] = cc
+        scratch[t] = maximum(0.0, 1.0 - maximum(cc, 0.0) / repulsion)
         if not arrived:
             worst = min(worst, cc - need_new)
             dx, dy = x - goal[0], y - goal[1]
@@ -229,6 +258,9 @@ def _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goa
         c_prev, m_prev = cc, margin
     slack[k] = worst
     hit[k] = first
+    sums[k, 0] = pairwise_sum(scratch, 0, n_t) / n_t
+    sums[k, 1] = pairwise_sum(scratch, n_t, n_t)
+    sums[k, 2] = pairwise_sum(scratch, 2 * n_t, 2 * n_t)
 
 
 @njit(cache=True, inline="always")
@@ -240,21 +272,63 @@ def _start_clearance(state, ox, oy, start, hp, bounds, geom, cutoff):  # pragma:
 
 
 @njit(cache=True)
-def _evaluate_serial(state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goal,
-                     cutoff, u, traj, clear, slack, hit):  # pragma: no cover - compiled
+def _draw(k, raw, mean, std, seed, zx, zf):  # pragma: no cover - compiled
+    """raw[k] = mean + std * noise, the noise from sample k's stream of ``seed``
+    (:mod:`groundnav.control.mppi_noise`; the common case of the ziggurat written out)."""
+    s = stream_state(seed, k)
+    for t in range(raw.shape[1]):
+        for j in range(raw.shape[2]):
+            s, word = next_word(s)
+            i, x, neg = candidate(word, zx)
+            if x < zx[i + 1]:
+                z = -x if neg else x
+            else:
+                s, z = rest(s, i, x, neg, zx, zf)
+            raw[k, t, j] = mean[t, j] + std[j] * z
+
+
+@njit(cache=True)
+def _evaluate_serial(state, raw, n_fixed, mean, std, seed, zx, zf, lim, dt, ox, oy, start,
+                     hp, bounds, geom, margin, goal, cutoff, u, traj, clear, slack, hit,
+                     repulsion, sums):  # pragma: no cover - compiled
     c0 = _start_clearance(state, ox, oy, start, hp, bounds, geom, cutoff)
+    scratch = np.empty(4 * raw.shape[1])
     for k in range(raw.shape[0]):
+        if k >= n_fixed:
+            _draw(k, raw, mean, std, seed, zx, zf)
         _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goal, cutoff,
-                c0, u, traj, clear, slack, hit)
+                c0, u, traj, clear, slack, hit, repulsion, sums, scratch)
 
 
 @njit(cache=True, parallel=True)
-def _evaluate_parallel(state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goal,
-                       cutoff, u, traj, clear, slack, hit):  # pragma: no cover - compiled
+def _evaluate_parallel(state, raw, n_fixed, mean, std, seed, zx, zf, lim, dt, ox, oy, start,
+                       hp, bounds, geom, margin, goal, cutoff, u, traj, clear, slack, hit,
+                       repulsion, sums):  # pragma: no cover - compiled
     c0 = _start_clearance(state, ox, oy, start, hp, bounds, geom, cutoff)
     for k in prange(raw.shape[0]):
+        scratch = np.empty(4 * raw.shape[1])  # numba hoists it: one per thread
+        if k >= n_fixed:
+            _draw(k, raw, mean, std, seed, zx, zf)
         _sample(k, state, raw, lim, dt, ox, oy, start, hp, bounds, geom, margin, goal, cutoff,
-                c0, u, traj, clear, slack, hit)
+                c0, u, traj, clear, slack, hit, repulsion, sums, scratch)
+
+
+def _run(state, raw, n_fixed, mean, std, seed, limits, dt, obstacles, geom, margin, goal,
+         cutoff, parallel, repulsion=1.0):
+    k, n_t = raw.shape[0], raw.shape[1]
+    sums = np.empty((k, 3))
+    u = np.empty((k, n_t, 2))
+    traj = np.empty((k, n_t, 3))
+    clear = np.empty((k, n_t))
+    slack = np.empty(k)
+    hit = np.empty(k, dtype=np.int64)
+    kernel = _evaluate_parallel if parallel else _evaluate_serial
+    kernel(kernel_array(state), raw, int(n_fixed), kernel_array(mean), kernel_array(std),
+           np.uint64(seed), ZX, ZF, kernel_array(limits), float(dt), obstacles.ox,
+           obstacles.oy, obstacles.start, obstacles.hash_params(), obstacles.bounds,
+           kernel_array(geom), float(margin), kernel_array(goal), float(cutoff),
+           u, traj, clear, slack, hit, float(repulsion), sums)
+    return u, traj, clear, slack, hit, sums
 
 
 def evaluate(
@@ -311,18 +385,45 @@ def evaluate(
         Index of the first step whose motion violates its requirement (T when none does).
     """
     r = kernel_array(raw)
-    k, n_t = r.shape[0], r.shape[1]
-    u = np.empty((k, n_t, 2))
-    traj = np.empty((k, n_t, 3))
-    clear = np.empty((k, n_t))
-    slack = np.empty(k)
-    hit = np.empty(k, dtype=np.int64)
-    kernel = _evaluate_parallel if parallel else _evaluate_serial
-    kernel(kernel_array(state), r, kernel_array(limits), float(dt), obstacles.ox,
-              obstacles.oy, obstacles.start, obstacles.hash_params(), obstacles.bounds,
-              kernel_array(geom), float(margin), kernel_array(goal), float(cutoff),
-              u, traj, clear, slack, hit)
-    return u, traj, clear, slack, hit
+    return _run(state, r, r.shape[0], np.zeros((r.shape[1], 2)), np.zeros(2), 0, limits, dt,
+                obstacles, geom, margin, goal, cutoff, parallel)[:5]
+
+
+def sample_evaluate(
+    state: np.ndarray,
+    fixed: np.ndarray,
+    mean: np.ndarray,
+    std: np.ndarray,
+    seed: int,
+    samples: int,
+    limits: np.ndarray,
+    dt: float,
+    obstacles: ObstacleHash,
+    geom: np.ndarray,
+    margin: float,
+    goal: np.ndarray,
+    cutoff: float,
+    parallel: bool = False,
+    repulsion: float = 1.0,
+) -> tuple[np.ndarray, ...]:
+    """:func:`evaluate` of ``samples`` sequences drawn in the same pass: the first
+    ``len(fixed)`` are ``fixed`` (F, T, 2), sample k beyond them is ``mean`` (T, 2) plus
+    ``std`` (2,) times stream k of ``seed``
+    (:func:`groundnav.control.mppi_noise.standard_normal` row k, reshaped (T, 2)).
+
+    Returns ``raw`` (the sampled sequences), what :func:`evaluate` returns, and ``sums``
+    (K, 3): each sample's mean of ``max(0, 1 - max(clear, 0) / repulsion)`` over its poses,
+    its sum of ``max(-v, 0)`` and its sum of ``|raw - u|`` over both controls, in NumPy's
+    pairwise order (:mod:`groundnav.control.mppi_sums`): what the obstacle, prefer-forward
+    and constraint critics would compute from the arrays.
+    """
+    f = np.asarray(fixed, dtype=float)
+    n_t = f.shape[1]
+    raw = np.empty((int(samples), n_t, 2))
+    n_fixed = min(len(f), len(raw))
+    raw[:n_fixed] = f[:n_fixed]
+    return (raw, *_run(state, raw, n_fixed, mean, std, seed, limits, dt, obstacles, geom,
+                       margin, goal, cutoff, parallel, repulsion))
 
 
 @njit(cache=True)
