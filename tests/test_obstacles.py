@@ -126,3 +126,32 @@ def test_first_hits_match_the_pose_by_pose_clearance(seed: int, n: int, margin: 
     want = np.where(hit.any(axis=1), hit.argmax(axis=1), 20)
     assert got.tolist() == want.tolist()
     assert obs.first_hits(xs, ys, BOX, margin) is None  # rectangles take the general path
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), layout=st.sampled_from(
+    ["uniform", "far poses", "one spot", "wide", "lattice", "line"]))
+def test_rectangle_grid_search_is_the_brute_force_minimum(seed: int, layout: str) -> None:
+    """The rectangle kernel's ring search over its cell grid finds every pose's nearest
+    point, also for poses far outside the grid, coincident points, a grid 10 km wide and
+    points on cell borders: the result equals the minimum over all points."""
+    rng = np.random.default_rng(seed)
+    n, m = int(rng.integers(1, 120)), 40
+    pts = rng.uniform(-5.0, 5.0, (n, 2))
+    poses = np.column_stack([rng.uniform(-6.0, 6.0, (m, 2)), rng.uniform(-4.0, 4.0, m)])
+    if layout == "far poses":
+        poses[:, :2] *= 100.0
+    elif layout == "one spot":
+        pts[:] = pts[0]
+    elif layout == "wide":
+        pts[:, 0] *= 1000.0
+        poses[:, 0] *= 1000.0
+    elif layout == "lattice":
+        pts = np.round(pts * 2.0) / 2.0
+        poses[:, :2] = np.round(poses[:, :2] * 4.0) / 4.0
+        poses[:, 2] = np.round(poses[:, 2] / (math.pi / 2)) * (math.pi / 2)
+    elif layout == "line":
+        pts = np.column_stack([np.linspace(-5.0, 5.0, n), np.zeros(n)])
+    got = PointObstacles(pts).clearance(poses, BOX)
+    want = np.array([point_rectangle_distance(pts, p, 1.0, 0.4).min() for p in poses])
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)

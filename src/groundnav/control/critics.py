@@ -34,8 +34,9 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 import numpy as np
 
 from groundnav.control.obstacles import PointObstacles
+from groundnav.control.polyline import point_to_polyline_distance
 from groundnav.errors import GroundnavError
-from groundnav.geometry import Twist, point_to_polyline_distance, wrap_angle
+from groundnav.geometry import Twist, wrap_angle
 from groundnav.robot import RobotModel
 
 LETHAL_COST = 252.0

@@ -46,31 +46,114 @@ def _circle_min_dist(px, py, ox, oy):  # pragma: no cover - compiled
     return out
 
 
+@njit(cache=True, inline="always")
+def _box_distance(dx, dy, c, s, hl, hw):  # pragma: no cover - compiled
+    """Signed distance (m) from the box (half sizes hl, hw, heading (c, s)) at the origin to
+    the point (dx, dy)."""
+    lx = abs(c * dx + s * dy) - hl
+    ly = abs(-s * dx + c * dy) - hw
+    if lx > 0.0 or ly > 0.0:
+        return math.sqrt(max(lx, 0.0) ** 2 + max(ly, 0.0) ** 2)
+    return max(lx, ly)
+
+
+@njit(cache=True)
+def _rect_brute(x, y, yaw, ox, oy, hl, hw, circ):  # pragma: no cover - compiled
+    """One pose against every point, skipping those farther than best + circumradius."""
+    c = math.cos(yaw)
+    s = math.sin(yaw)
+    best = np.inf
+    for j in range(ox.shape[0]):
+        dx = ox[j] - x
+        dy = oy[j] - y
+        d2 = dx * dx + dy * dy
+        if best < np.inf:
+            lim = best + circ
+            if lim > 0.0 and d2 > lim * lim:
+                continue
+        d = _box_distance(dx, dy, c, s, hl, hw)
+        if d < best:
+            best = d
+    return best
+
+
 @njit(cache=True)
 def _rect_min_dist(px, py, pyaw, ox, oy, hl, hw):  # pragma: no cover - compiled
+    """Each pose's exact rectangle distance to the nearest point.
+
+    The points are bucketed once in a grid of cells of side h (about one point per cell, at
+    least twice the circumradius R); each pose visits the rings of cells around its own, the
+    nearest first, and stops before ring r when (r - 1) h exceeds its best distance + R (+
+    1e-9 against rounding): every point in that ring or beyond is farther than (r - 1) h from
+    the pose, so its box distance exceeds the best. The result is the minimum of the same
+    numbers as a pass over every point (non-finite poses take that pass).
+    """
     m = px.shape[0]
-    out = np.empty(m)
+    n = ox.shape[0]
+    out = np.full(m, np.inf)
+    if n == 0:
+        return out
     circ = math.sqrt(hl * hl + hw * hw)
+    x0, x1, y0, y1 = ox.min(), ox.max(), oy.min(), oy.max()
+    h = max(2.0 * circ, math.sqrt(max((x1 - x0) * (y1 - y0), 1e-12) / n), 1e-6)
+    h = max(h, (x1 - x0) / 2048.0, (y1 - y0) / 2048.0)
+    inv = 1.0 / h
+    nx = int((x1 - x0) * inv) + 1
+    ny = int((y1 - y0) * inv) + 1
+    key = np.empty(n, dtype=np.int64)
+    start = np.zeros(nx * ny + 1, dtype=np.int64)
+    for j in range(n):
+        cx = min(int((ox[j] - x0) * inv), nx - 1)
+        cy = min(int((oy[j] - y0) * inv), ny - 1)
+        key[j] = cy * nx + cx
+        start[key[j] + 1] += 1
+    for q in range(nx * ny):
+        start[q + 1] += start[q]
+    fill = start[:-1].copy()
+    sx = np.empty(n)
+    sy = np.empty(n)
+    for j in range(n):
+        q = fill[key[j]]
+        sx[q], sy[q] = ox[j], oy[j]
+        fill[key[j]] += 1
     for i in range(m):
+        x, y = px[i], py[i]
+        if not (math.isfinite(x) and math.isfinite(y)):
+            out[i] = _rect_brute(x, y, pyaw[i], ox, oy, hl, hw, circ)
+            continue
+        cx = int(math.floor((x - x0) * inv))
+        cy = int(math.floor((y - y0) * inv))
+        r0 = max(0, -cx, cx - (nx - 1), -cy, cy - (ny - 1))  # rings before it miss the grid
+        r1 = max(cx, nx - 1 - cx, cy, ny - 1 - cy)  # rings after it miss the grid
         c = math.cos(pyaw[i])
         s = math.sin(pyaw[i])
         best = np.inf
-        for j in range(ox.shape[0]):
-            dx = ox[j] - px[i]
-            dy = oy[j] - py[i]
-            d2 = dx * dx + dy * dy
-            if best < np.inf:
-                lim = best + circ
-                if lim > 0.0 and d2 > lim * lim:
-                    continue
-            lx = abs(c * dx + s * dy) - hl
-            ly = abs(-s * dx + c * dy) - hw
-            if lx > 0.0 or ly > 0.0:
-                d = math.sqrt(max(lx, 0.0) ** 2 + max(ly, 0.0) ** 2)
-            else:
-                d = max(lx, ly)
-            if d < best:
-                best = d
+        for r in range(r0, r1 + 1):
+            if (r - 1) * h > best + circ + 1e-9:
+                break
+            lim = best + circ + 1e-9
+            lim2 = lim * lim
+            for yy in range(max(cy - r, 0), min(cy + r, ny - 1) + 1):
+                edge = yy == cy - r or yy == cy + r
+                for side in range(2 if (not edge and r > 0) else 1):
+                    if edge:
+                        xa, xb = max(cx - r, 0), min(cx + r, nx - 1)
+                    else:
+                        xa = xb = cx - r if side == 0 else cx + r
+                        if xa < 0 or xa > nx - 1:
+                            continue
+                    if xa > xb:
+                        continue
+                    for j in range(start[yy * nx + xa], start[yy * nx + xb + 1]):
+                        dx = sx[j] - x
+                        dy = sy[j] - y
+                        if best < np.inf and dx * dx + dy * dy > lim2:
+                            continue
+                        d = _box_distance(dx, dy, c, s, hl, hw)
+                        if d < best:
+                            best = d
+                            lim = best + circ + 1e-9
+                            lim2 = lim * lim
         out[i] = best
     return out
 
