@@ -59,6 +59,7 @@ def main() -> None:
     ref_cfg = DWAConfig()
     rpp = RPPPlanner(RPPConfig(robot=ref_cfg.robot_model, dt=ref_cfg.window.dt))
     path = np.array([[pose.x, pose.y], goal])
+    print(f"load average: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     print("| obstacles | objective | groundnav ms/step | reference ms/step | speed-up |")
     print("| --- | --- | ---: | ---: | ---: |")
     for label, pts in sets:
@@ -72,6 +73,7 @@ def main() -> None:
                   flush=True)
         g = best_of(lambda obs=obs: rpp.command(pose, twist, goal, obs, path), 30)
         print(f"| {label} | rpp | {g * 1e3:.3f} | {r * 1e3:.1f} | {r / g:.0f}x |", flush=True)
+    print(f"load average at the end: {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":

@@ -6,7 +6,8 @@ window: v resolution 0.1 m/s, yaw-rate resolution 5 deg/s, 30 steps) on the same
 obstacles (100 / 1,000 / 10,000 in a 40 m x 40 m square, none within 2.5 m of the robot),
 BARN-like limits (2 m/s), a straight 20 m path; best of 30 steps after a warm-up, for the
 circle and the rectangle footprint. ``--threads`` sets numba's thread count (default: all
-cores). The compiled rollout + clearance pass alone is printed for 1,000 obstacles.
+cores). The compiled pass alone (noise, clip, rollout, clearance and the critic sums it makes)
+is printed for 1,000 obstacles.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 from bench_dwa import best_of, random_points  # noqa: E402
 from groundnav.control import DWAConfig, DWAPlanner  # noqa: E402
 from groundnav.control.mppi import MPPIConfig, MPPIPlanner  # noqa: E402
-from groundnav.control.mppi_rollout import evaluate  # noqa: E402
+from groundnav.control.mppi_rollout import sample_evaluate  # noqa: E402
 from groundnav.control.obstacles import PointObstacles  # noqa: E402
 from groundnav.geometry import Pose, Twist  # noqa: E402
 from groundnav.robot import KinematicLimits, RobotModel  # noqa: E402
@@ -46,13 +47,15 @@ def dwa(objective: str, robot: RobotModel) -> DWAPlanner:
 
 
 def kernel_time(mppi: MPPIPlanner, obs: PointObstacles) -> float:
-    """Best-of-30 time (s) of MPPI's compiled rollout + clearance pass alone."""
+    """Best-of-30 time (s) of MPPI's compiled pass alone (K samples drawn around a 1 m/s
+    warm start, clipped, rolled out, checked and summed)."""
     h, _ = mppi._obstacles(obs)
     cfg = mppi.config
     state = np.array([0.0, 0.0, 0.0, 1.0, 0.0])
-    raw = np.random.default_rng(0).normal(1.0, 0.3, (cfg.batch_size, cfg.time_steps, 2))
-    return best_of(lambda: evaluate(state, raw, mppi._limits, cfg.dt, h, mppi._geom_of(h),
-                                    cfg.safety_margin, np.zeros(3), mppi._cutoff), 30)
+    mean = np.tile([1.0, 0.0], (cfg.time_steps, 1))
+    return best_of(lambda: sample_evaluate(
+        state, mean[None], mean, mppi._std, 0, cfg.batch_size, mppi._limits, cfg.dt, h,
+        mppi._geom_of(h), cfg.safety_margin, np.zeros(3), mppi._cutoff), 30)
 
 
 def main() -> None:
@@ -88,8 +91,9 @@ def main() -> None:
                   f"{times['ros']:.2f} | {times['fox1997']:.2f} | "
                   f"{times['mppi'] / times['ros']:.1f}x |")
         kernel = kernel_time(mppi, PointObstacles(random_points(1000), radius=0.075))
-        print(f"  {shape}, 1,000 obstacles: compiled rollout + clearance {kernel * 1e3:.2f} ms "
-              "of the (serial) step")
+        print(f"  {shape}, 1,000 obstacles: compiled pass (noise, rollout, clearance, sums) "
+              f"{kernel * 1e3:.2f} ms of the (serial) step")
+    print(f"load average at the end: {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":
