@@ -12,9 +12,14 @@ arrays are preallocated per search.
 
 Cost model (DESIGN.md "Grid search", the same as ``_search.py``): straight step = resolution,
 diagonal = resolution * sqrt(2); without corner cutting a diagonal needs both orthogonal side
-cells free. The graph is undirected, so Pred(s) = Succ(s) = the neighbours. The heuristic is
-the octile (8-connected) or Manhattan (4-connected) distance to the start, consistent for this
-model, which D* Lite needs (and km keeps the queued keys lower bounds when the start moves).
+cells free. An optional padded per-cell ``hp`` (half penalties, >= 0; empty for plain lengths)
+makes a step of length L between u and v cost ``L + L (hp[u] + hp[v])``, the graded costs of
+``_search.py`` (:func:`_step`). The graph stays undirected (the cost is symmetric), so Pred(s) =
+Succ(s) = the neighbours. The heuristic is the octile (8-connected) or Manhattan (4-connected)
+distance to the start, consistent for both models because every step costs at least its
+length, which D* Lite needs (and km keeps the queued keys lower bounds when the start moves).
+A cell's penalty enters only the edges incident to it, so a changed penalty is repaired like a
+changed cell (:func:`cells_changed`).
 """
 
 from __future__ import annotations
@@ -158,14 +163,25 @@ def _edge(blocked, u, k, off, off_r, off_c, corner):  # pragma: no cover - compi
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _best_rhs(blocked, g, u, nk, off, off_r, off_c, cost, corner):  # pragma: no cover
+def _step(cost, hp, k, u, v):  # pragma: no cover - compiled
+    """c(u, v) for the move ``k`` from u to v: its length, plus length x (hp[u] + hp[v]) when
+    graded (``hp`` non-empty). The same float operations whichever end comes first, so the
+    equality test of a raised vertex's successors holds exactly."""
+    if hp.shape[0] == 0:
+        return cost[k]
+    return cost[k] + cost[k] * (hp[u] + hp[v])
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _best_rhs(blocked, g, u, nk, off, off_r, off_c, cost, corner, hp):  # pragma: no cover
     """min over successors s' of c(u, s') + g(s') (inf for a blocked cell)."""
     if blocked[u]:
         return INF
     best = INF
     for k in range(nk):
         if _edge(blocked, u, k, off, off_r, off_c, corner):
-            c = cost[k] + g[u + off[k]]
+            v = u + off[k]
+            c = _step(cost, hp, k, u, v) + g[v]
             if c < best:
                 best = c
     return best
@@ -215,13 +231,14 @@ def initialize(g, rhs, hk1, hk2, hn, pos, meta, goal, start, width, res,
 
 @njit(cache=True, nogil=True)
 def cells_changed(cells, blocked, g, rhs, hk1, hk2, hn, pos, meta, goal, start, km, width,
-                  res, octile, nk, off, off_r, off_c, cost, corner):  # pragma: no cover
+                  res, octile, nk, off, off_r, off_c, cost, corner, hp):  # pragma: no cover
     """Restore rhs = min(c + g) for every vertex an edge of which touches a changed cell.
 
-    ``blocked`` already holds the new occupancy. A changed cell x changes the edges incident to
-    x and, without corner cutting, the diagonals x is a side cell of; all their end points lie
-    in x's 3x3 neighbourhood, so recomputing rhs there (instead of the paper's per-edge
-    c_old test) and calling UpdateVertex is exact.
+    ``blocked`` and ``hp`` already hold the new occupancy and penalties. A changed cell x
+    changes the edges incident to x (its occupancy or its penalty) and, without corner
+    cutting, the diagonals x is a side cell of; all their end points lie in x's 3x3
+    neighbourhood, so recomputing rhs there (instead of the paper's per-edge c_old test) and
+    calling UpdateVertex is exact.
     """
     for i in range(cells.shape[0]):
         x = cells[i]
@@ -233,14 +250,14 @@ def cells_changed(cells, blocked, g, rhs, hk1, hk2, hn, pos, meta, goal, start, 
                 col = u % width
                 if col == 0 or col == width - 1:
                     continue
-                rhs[u] = _best_rhs(blocked, g, u, nk, off, off_r, off_c, cost, corner)
+                rhs[u] = _best_rhs(blocked, g, u, nk, off, off_r, off_c, cost, corner, hp)
                 _update_vertex(g, rhs, hk1, hk2, hn, pos, meta, u, start, km, width, res,
                                octile)
 
 
 @njit(cache=True, nogil=True)
 def compute_shortest_path(blocked, g, rhs, hk1, hk2, hn, pos, meta, goal, start, km, width,
-                          res, octile, nk, off, off_r, off_c, cost, corner,
+                          res, octile, nk, off, off_r, off_c, cost, corner, hp,
                           order):  # pragma: no cover - compiled
     """ComputeShortestPath(); returns (vertices expanded, heap pops, expansions that raised g
     to inf (underconsistent), expansions that gave a vertex of g = inf a finite g). Pops count
@@ -286,7 +303,7 @@ def compute_shortest_path(blocked, g, rhs, hk1, hk2, hn, pos, meta, goal, start,
                 if not blocked[u] and _edge(blocked, u, k, off, off_r, off_c, corner):
                     s = u + off[k]
                     if s != goal:
-                        c = cost[k] + gu
+                        c = _step(cost, hp, k, u, s) + gu
                         if c < rhs[s]:
                             rhs[s] = c
                         _update_vertex(g, rhs, hk1, hk2, hn, pos, meta, s, start, km, width,
@@ -299,41 +316,48 @@ def compute_shortest_path(blocked, g, rhs, hk1, hk2, hn, pos, meta, goal, start,
                 for k in range(nk):
                     if _edge(blocked, u, k, off, off_r, off_c, corner):
                         s = u + off[k]
-                        if s != goal and rhs[s] == cost[k] + g_old:
+                        if s != goal and rhs[s] == _step(cost, hp, k, s, u) + g_old:
                             rhs[s] = _best_rhs(blocked, g, s, nk, off, off_r, off_c, cost,
-                                               corner)
+                                               corner, hp)
                             _update_vertex(g, rhs, hk1, hk2, hn, pos, meta, s, start, km,
                                            width, res, octile)
             if u != goal:
-                rhs[u] = _best_rhs(blocked, g, u, nk, off, off_r, off_c, cost, corner)
+                rhs[u] = _best_rhs(blocked, g, u, nk, off, off_r, off_c, cost, corner, hp)
             _update_vertex(g, rhs, hk1, hk2, hn, pos, meta, u, start, km, width, res, octile)
     return expanded, pops, raised, reached
 
 
 @njit(cache=True, nogil=True)
-def extract_path(blocked, g, start, goal, nk, off, off_r, off_c, cost, corner,
+def extract_path(blocked, g, start, goal, nk, off, off_r, off_c, cost, corner, hp,
                  out):  # pragma: no cover - compiled
     """Follow argmin c(s, s') + g(s') from ``start`` to ``goal`` into ``out``; returns
-    (number of cells, cost in m), or (-1, inf) when the walk does not reach the goal."""
+    (number of cells, length in m, cost: the sum of c), or (-1, inf, inf) when the walk does
+    not reach the goal."""
     n = 0
     cur = start
     out[0] = cur
     total = 0.0
+    weighted = 0.0
     while cur != goal:
         best = INF
         step = 0.0
+        edge = 0.0
         nxt = -1
         for k in range(nk):
             if _edge(blocked, cur, k, off, off_r, off_c, corner):
-                c = cost[k] + g[cur + off[k]]
+                v = cur + off[k]
+                e = _step(cost, hp, k, cur, v)
+                c = e + g[v]
                 if c < best:
                     best = c
                     step = cost[k]
-                    nxt = cur + off[k]
+                    edge = e
+                    nxt = v
         n += 1
         if nxt < 0 or best == INF or n >= out.shape[0]:
-            return -1, INF
+            return -1, INF, INF
         out[n] = nxt
         total += step
+        weighted += edge
         cur = nxt
-    return n + 1, total
+    return n + 1, total, weighted

@@ -4,7 +4,11 @@ S. Koenig and M. Likhachev, "D* Lite", AAAI 2002 (the optimised version, their F
 search runs backwards from the goal and keeps its ``g`` / ``rhs`` values between queries: after
 cells change, only the vertices whose cost-to-goal changed and that matter for the current start
 are expanded again; moving the start only adds ``h(old start, new start)`` to the key modifier
-``km``. Each answer is an optimal path on the current grid, of the same cost as a fresh A*.
+``km``. Each answer is an optimal path on the current grid, of the same cost as a fresh A*. Graded
+costmap costs (``penalty``, the grid planners' ``cost_weight > 0``) weight every step by the
+costs of its two cells as A* does (``groundnav.planning.planners``); every step still costs at
+least its length, so the octile heuristic stays admissible and consistent, and a changed cost
+is repaired like a changed cell (:meth:`DStarLite.update_penalty`).
 
 Complexity: the first query is a backward A* from the goal; a later one expands the vertices
 whose cost-to-goal changed in the region the heuristic still points to, each at most twice
@@ -45,6 +49,7 @@ from groundnav.planning.planners import (
     _cell_arg,
     _GridPlanner,
     _world_point,
+    cell_penalty,
     check_connectivity,
     check_corner_cutting,
     run_query,
@@ -69,11 +74,18 @@ class DStarLite:
         Allow diagonal steps past a blocked orthogonal neighbour.
     goal_xy : pair of float, optional
         World point the paths end at (default: the goal cell's centre).
+    penalty : (rows, cols) float array, optional
+        Graded costs: the per-cell penalty p >= 0 of the grid planners
+        (:func:`~groundnav.planning.planners.cell_penalty`, ``cost_weight * c / neutral_cost``),
+        so a step of length L between u and v costs ``L (1 + (p_u + p_v) / 2)`` and every
+        answer equals a fresh A* with the same costs; ``Path.cost`` is then the path's length
+        and ``Path.weighted_cost`` the minimised cost. Later changes arrive through
+        :meth:`update_penalty`. Default: plain lengths.
 
     Raises
     ------
     ConfigError
-        If an option or the goal cell is malformed.
+        If an option, the goal cell or the penalty is malformed.
     OutOfBounds
         If the goal cell is outside the grid.
 
@@ -89,7 +101,8 @@ class DStarLite:
     """
 
     def __init__(self, grid: OccupancyGrid, goal_cell: Any, *, connectivity: int = 8,
-                 corner_cutting: bool = False, goal_xy: Any = None) -> None:
+                 corner_cutting: bool = False, goal_xy: Any = None,
+                 penalty: Any = None) -> None:
         self.connectivity = check_connectivity(connectivity)
         self.corner_cutting = check_corner_cutting(corner_cutting)
         self.grid = grid
@@ -97,6 +110,7 @@ class DStarLite:
         self.goal_cell = self._in_bounds("goal", _cell_arg("goal_cell", goal_cell))
         self.goal_xy = (grid.cell_to_world(*self.goal_cell) if goal_xy is None
                         else _world_point("goal", goal_xy))
+        p = None if penalty is None else self._check_penalty("penalty", penalty, grid.shape)
         self._w = cols + 2
         blocked = np.ones((rows + 2, cols + 2), dtype=np.bool_)
         blocked[1:-1, 1:-1] = grid.occupied
@@ -112,6 +126,10 @@ class DStarLite:
         self._order = np.empty(n, dtype=np.int64)
         self._out = np.empty(n, dtype=np.int64)
         self._moves = k.moves(self._w, grid.resolution)
+        self._hp = np.zeros(0)  # padded half penalties; empty: plain lengths
+        if p is not None:
+            self._hp = np.zeros(n)
+            self._hp.reshape(rows + 2, cols + 2)[1:-1, 1:-1] = 0.5 * p
         self._goal = self._flat(self.goal_cell)
         self._last: int | None = None  # the start of the previous query (None: not searched)
         self._km = 0.0
@@ -133,6 +151,27 @@ class DStarLite:
             raise OutOfBounds(f"{name} cell {cell} is outside the map of {rows} x {cols} cells "
                               f"(rows 0..{rows - 1}, cols 0..{cols - 1})")
         return cell
+
+    @staticmethod
+    def _check_penalty(name: str, values: Any, shape: tuple[int, ...]) -> np.ndarray:
+        """``values`` as a float array of ``shape``, or ConfigError unless finite and >= 0."""
+        try:
+            p = np.asarray(values, dtype=float)
+        except (TypeError, ValueError):
+            raise ConfigError(f"{name} must be numbers >= 0, got {values!r}") from None
+        if p.ndim == 0:
+            p = np.full(shape, float(p))
+        if p.shape != shape:
+            raise ConfigError(f"{name} must have shape {shape}, got {p.shape}")
+        if not (np.isfinite(p).all() and (p >= 0).all()):
+            bad = p[~(np.isfinite(p) & (p >= 0))][0]
+            raise ConfigError(f"{name} must be finite and >= 0 in every cell, got {bad:g}")
+        return p
+
+    @property
+    def graded(self) -> bool:
+        """Whether the steps carry penalties (a ``penalty`` was given)."""
+        return self._hp.size > 0
 
     def _flat(self, cell: tuple[int, int]) -> int:
         return (cell[0] + 1) * self._w + cell[1] + 1
@@ -159,32 +198,67 @@ class DStarLite:
         OutOfBounds
             If a cell is outside the grid.
         """
-        cells = np.asarray(changed_cells)
-        if cells.size == 0:
+        flat = self._cells("changed_cells", changed_cells)
+        if flat.size == 0:
             return
-        if cells.ndim != 2 or cells.shape[1] != 2 or not np.issubdtype(cells.dtype, np.integer):
-            raise ConfigError(f"changed_cells must be (K, 2) integer (row, col) pairs, got an "
-                              f"array of shape {cells.shape} and dtype {cells.dtype}")
-        occ = np.broadcast_to(np.asarray(new_occupied), (len(cells),))
+        occ = np.broadcast_to(np.asarray(new_occupied), (len(flat),))
         if occ.dtype != np.bool_:
-            raise ConfigError(f"new_occupied must be a bool or {len(cells)} bools, got dtype "
+            raise ConfigError(f"new_occupied must be a bool or {len(flat)} bools, got dtype "
                               f"{occ.dtype}")
-        rows, cols = self.grid.shape
-        bad = (cells[:, 0] < 0) | (cells[:, 0] >= rows) | (cells[:, 1] < 0) | (cells[:, 1] >= cols)
-        if bad.any():
-            self._in_bounds("changed", tuple(int(v) for v in cells[np.argmax(bad)]))
-        flat = (cells[:, 0].astype(np.int64) + 1) * self._w + cells[:, 1] + 1
         differs = self._blocked[flat] != occ
         flat, occ = flat[differs], occ[differs]
         if flat.size == 0:
             return
         self._blocked[flat] = occ
-        if self._last is None:
+        self._repair(flat)
+
+    def update_penalty(self, changed_cells: Any, new_penalty: Any) -> None:
+        """Set the penalty of the cells ``changed_cells`` ((K, 2) int rows and columns) to
+        ``new_penalty`` (one value, or K values >= 0; see ``penalty``) and repair the search
+        around them (no search runs yet): every edge incident to such a cell changes cost.
+
+        Raises
+        ------
+        ConfigError
+            If the search has no penalties, the cells are not (K, 2) integers or the values do
+            not match them.
+        OutOfBounds
+            If a cell is outside the grid.
+        """
+        if not self.graded:
+            raise ConfigError("update_penalty needs a search built with a penalty (graded "
+                              "costs); this one plans plain lengths")
+        flat = self._cells("changed_cells", changed_cells)
+        if flat.size == 0:
+            return
+        half = 0.5 * self._check_penalty("new_penalty", new_penalty, (len(flat),))
+        differs = self._hp[flat] != half
+        flat = flat[differs]
+        self._hp[flat] = half[differs]
+        self._repair(flat)
+
+    def _cells(self, name: str, changed_cells: Any) -> np.ndarray:
+        """Padded flat indices of (K, 2) cells, checked."""
+        cells = np.asarray(changed_cells)
+        if cells.size == 0:
+            return np.zeros(0, dtype=np.int64)
+        if cells.ndim != 2 or cells.shape[1] != 2 or not np.issubdtype(cells.dtype, np.integer):
+            raise ConfigError(f"{name} must be (K, 2) integer (row, col) pairs, got an "
+                              f"array of shape {cells.shape} and dtype {cells.dtype}")
+        rows, cols = self.grid.shape
+        bad = (cells[:, 0] < 0) | (cells[:, 0] >= rows) | (cells[:, 1] < 0) | (cells[:, 1] >= cols)
+        if bad.any():
+            self._in_bounds("changed", tuple(int(v) for v in cells[np.argmax(bad)]))
+        return (cells[:, 0].astype(np.int64) + 1) * self._w + cells[:, 1] + 1
+
+    def _repair(self, flat: np.ndarray) -> None:
+        """UpdateVertex around the changed padded cells ``flat`` (once a search has run)."""
+        if self._last is None or flat.size == 0:
             return
         res, octile, nk, off, off_r, off_c, cost, corner = self._args()
         k.cells_changed(flat, self._blocked, self._g, self._rhs, self._hk1, self._hk2, self._hn,
                         self._pos, self._meta, self._goal, self._last, self._km, self._w, res,
-                        octile, nk, off, off_r, off_c, cost, corner)
+                        octile, nk, off, off_r, off_c, cost, corner, self._hp)
 
     def plan(self, start_cell: Any, *, start_xy: Any = None) -> Path:
         """The optimal path from ``start_cell`` (row, col) to the goal on the current grid.
@@ -220,7 +294,7 @@ class DStarLite:
         self._last = s
         expanded, pops, raised, reached = k.compute_shortest_path(
             self._blocked, *h_args, self._goal, s, self._km, self._w, res, octile, nk, off,
-            off_r, off_c, cost, corner, self._order)
+            off_r, off_c, cost, corner, self._hp, self._order)
         self.expanded, self.pops = int(expanded), int(pops)
         self.raised, self.reached = int(raised), int(reached)
         self.total_expanded += self.expanded
@@ -230,14 +304,14 @@ class DStarLite:
                               "explored)")
             exc.expanded = self.expanded
             raise exc
-        n, length = k.extract_path(self._blocked, self._g, s, self._goal, nk, off, off_r,
-                                   off_c, cost, corner, self._out)
+        n, length, weighted = k.extract_path(self._blocked, self._g, s, self._goal, nk, off,
+                                             off_r, off_c, cost, corner, self._hp, self._out)
         if n < 0:  # the theorem says this cannot happen; fail loudly rather than loop
             raise NoPathFound(f"D* Lite lost its path from start cell {s_cell} (g {self._g[s]})")
         sxy = self.grid.cell_to_world(*s_cell) if start_xy is None else start_xy
-        return self._path(self._out[:n], float(length), sxy)
+        return self._path(self._out[:n], float(length), float(weighted), sxy)
 
-    def _path(self, flat: np.ndarray, cost: float, start_xy: Any) -> Path:
+    def _path(self, flat: np.ndarray, cost: float, weighted: float, start_xy: Any) -> Path:
         g, w = self.grid, self._w
         rows, cols = np.divmod(flat, w)
         cells = np.column_stack([rows - 1, cols - 1]).astype(np.int64)
@@ -253,18 +327,19 @@ class DStarLite:
         for a in (points, cells, explored):
             a.setflags(write=False)
         return Path(points=points, cells=cells, cost=cost, expanded=self.expanded,
-                    explored=explored, planner=NAME, weight=1.0)
+                    explored=explored, planner=NAME, weight=1.0, weighted_cost=weighted)
 
 
 @dataclass(frozen=True, repr=False)
 class DStarLitePlanner(_GridPlanner):
     """D* Lite as a one-shot global planner: ``plan(grid, start, goal) -> Path``.
 
-    Same options, checks, errors and costs as :class:`~groundnav.planning.AStar`; the search
-    runs on ``grid.inflated(robot_radius)``. A start or goal inside the inflation zone (free on
-    the raw grid, blocked once inflated) is left to the A* phase search of ``run_query`` (D*
-    Lite searches the inflated grid only), whose ``Path.notes`` say how the path leaves or
-    reaches the zone (``expanded`` then counts A*'s nodes). For replanning keep a
+    Same options, checks, errors and costs as :class:`~groundnav.planning.AStar`, graded costs
+    (``cost_weight > 0``) included; the search runs on ``grid.inflated(robot_radius)``. A start
+    or goal inside the inflation zone (free on the raw grid, blocked once inflated) is left to
+    the A* phase search of ``run_query`` (D* Lite searches the inflated grid only), whose
+    ``Path.notes`` say how the path leaves or reaches the zone (``expanded`` then counts A*'s
+    nodes). For replanning keep a
     :class:`DStarLite` instead (``navigation.replanner: dstar-lite``).
 
     Examples
@@ -276,7 +351,6 @@ class DStarLitePlanner(_GridPlanner):
     """
 
     name = NAME
-    uniform_costs_only = True
 
     @property
     def heuristic_weight(self) -> float:
@@ -305,8 +379,12 @@ class DStarLitePlanner(_GridPlanner):
                  and not inflated.occupied[s] and not inflated.occupied[g])
         if not plain:  # errors, a trivial query or an end in the inflation zone
             return run_query(grid, s, g, sxy, gxy, what=what, **self._kwargs())
+        penalty = None
+        if self.cost_weight > 0:
+            penalty = cell_penalty(grid, self.robot_radius, self.cost_weight, self.neutral_cost,
+                                   self.inflation_radius, self.cost_scaling_factor)
         search = DStarLite(inflated, g, connectivity=self.connectivity,
-                           corner_cutting=self.corner_cutting, goal_xy=gxy)
+                           corner_cutting=self.corner_cutting, goal_xy=gxy, penalty=penalty)
         try:
             path = search.plan(s, start_xy=sxy)
         except NoPathFound:
