@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.sparse.csgraph import dijkstra as cs_dijkstra
 
 import groundnav as gn
 from groundnav.errors import (
@@ -249,15 +250,191 @@ def test_dstar_lite_replanner_needs_a_grid_planner() -> None:
         validate_dict(data, source="test")
 
 
-def test_dstar_lite_replanner_refuses_graded_costs() -> None:
-    """D* Lite replans lengths, so a weighted global plan would silently be replanned unweighted."""
+def test_dstar_lite_replanner_takes_graded_costs_of_the_grid_planners_only() -> None:
+    """D* Lite repeats astar's / dijkstra's / its own graded costs; a planner without them
+    (jps plans lengths) would have its plans replanned on costs it does not use."""
     data = gn.get_scenario("subgoal-12x12").model_dump()
     data["navigation"]["replanner"] = "dstar-lite"
-    data["global_planner"].update(type="astar", cost_weight=0.5, inflation_radius=1.0)
-    with pytest.raises(ConfigError, match=r"needs global_planner.cost_weight 0, got 0.5"):
+    for planner in ("astar", "dijkstra", "dstar-lite"):
+        data["global_planner"].update(type=planner, cost_weight=0.5, inflation_radius=1.0)
+        assert validate_dict(data, source="test").global_planner.cost_weight == 0.5
+    data["global_planner"]["type"] = "jps"
+    with pytest.raises(ConfigError, match=r"'dstar-lite' with cost_weight 0.5 needs global_planner"
+                                          r".type astar, dijkstra or dstar-lite, got 'jps'"):
         validate_dict(data, source="test")
     data["global_planner"]["cost_weight"] = 0.0
     assert validate_dict(data, source="test").navigation.replanner == "dstar-lite"
+
+
+# ---------------------------------------------------------------- graded costs
+@st.composite
+def _graded_episodes(draw: st.DrawFn) -> tuple:
+    rows, cols = draw(st.integers(1, 12)), draw(st.integers(2, 12))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    occ = rng.random((rows, cols)) < draw(st.floats(0.0, 0.35))
+    penalty = np.where(rng.random((rows, cols)) < 0.5, 0.0, rng.uniform(0, 6, (rows, cols)))
+    goal = (int(rng.integers(rows)), int(rng.integers(cols)))
+    events = []
+    for _ in range(draw(st.integers(1, 8))):
+        start = (int(rng.integers(rows)), int(rng.integers(cols)))
+        k = int(rng.integers(1, 6))
+        cells = np.unique(np.column_stack([rng.integers(0, rows, k), rng.integers(0, cols, k)]),
+                          axis=0)
+        # some cells change occupancy, others their penalty (up or down, or to 0)
+        events.append((start, cells, rng.random(len(cells)) < 0.5,
+                       rng.random(len(cells)) < 0.5,
+                       np.where(rng.random(len(cells)) < 0.3, 0.0,
+                                rng.uniform(0, 6, len(cells)))))
+    model = draw(st.sampled_from([(8, False), (8, True), (4, False)]))
+    return occ, penalty, goal, events, model
+
+
+@settings(max_examples=120, deadline=None)
+@given(_graded_episodes())
+def test_graded_cost_equals_the_csgraph_oracle_after_updates(episode: tuple) -> None:
+    """Penalties p per cell (a step of length L costs L (1 + (p_u + p_v) / 2)) changing up
+    and down with the occupancy: every answer's minimised cost is csgraph's on the same edge
+    weights (test_cost_planning's oracle), and its reported costs describe the path."""
+    from test_cost_planning import oracle_graph, path_weighted_cost
+
+    occ, penalty, goal, events, (connectivity, corner) = episode
+    rows, cols = occ.shape
+    search = DStarLite(OccupancyGrid(occ.copy()), goal, connectivity=connectivity,
+                       corner_cutting=corner, penalty=penalty)
+    for start, cells, which, new_occ, new_p in events:
+        graph = oracle_graph(occ, penalty, 1.0, 1.0, 1.0, connectivity, corner)
+        best = cs_dijkstra(graph, directed=True, indices=goal[0] * cols + goal[1])
+        best = best.reshape(rows, cols)[start]  # undirected: from the goal = to the goal
+        try:
+            path = search.plan(start)
+        except PlanningError as exc:
+            assert occ[start] or occ[goal] or not math.isfinite(best), (start, goal, exc)
+        else:
+            assert not occ[start] and not occ[goal]
+            assert path.weighted_cost == pytest.approx(best, rel=1e-9, abs=1e-9)
+            assert path.weighted_cost == pytest.approx(
+                path_weighted_cost(path.cells, penalty, 1.0, 1.0, 1.0), rel=1e-9, abs=1e-9)
+            _check_path(path, occ, start, goal, corner, connectivity)
+        flip, tune = cells[which], cells[~which]
+        occ[flip[:, 0], flip[:, 1]] = new_occ[which]
+        search.update(flip, new_occ[which])
+        penalty[tune[:, 0], tune[:, 1]] = new_p[~which]
+        search.update_penalty(tune, new_p[~which])
+
+
+@st.composite
+def _sensed_maps(draw: st.DrawFn) -> tuple:
+    rows, cols = draw(st.integers(4, 16)), draw(st.integers(4, 16))
+    res = draw(st.sampled_from([1.0, 0.5, 0.1]))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    occ = rng.random((rows, cols)) < draw(st.floats(0.0, 0.2))
+    radius = res * draw(st.sampled_from([0.0, 0.6, 1.2]))
+    inflation = radius + res * draw(st.sampled_from([0.0, 1.3, 2.7, 4.1]))
+    batches = [rng.uniform(0, (cols * res, rows * res), (int(rng.integers(1, 4)), 2))
+               for _ in range(draw(st.integers(1, 5)))]
+    weight = draw(st.sampled_from([0.5, 3.0]))
+    margin = draw(st.sampled_from([0.0, 0.7 * res]))
+    return occ, res, radius, inflation, batches, weight, margin, rng
+
+
+@settings(max_examples=60, deadline=None)
+@given(_sensed_maps())
+def test_replanner_costs_follow_the_sensed_obstacles(case: tuple) -> None:
+    """The navigator's replanner with graded costs: after obstacles are stamped in, its cost
+    layers equal a fresh costmap's penalty exactly (the cells changed only near the new
+    ones), and its answer costs what a fresh A* with the same costs does (the csgraph oracle
+    of test_cost_planning, built from scratch, when the ends are outside the inflation)."""
+    from groundnav.planning.factories import PreferClearance
+    from groundnav.planning.planners import cell_penalty
+    from test_cost_planning import oracle_cell_costs, oracle_graph
+
+    occ, res, radius, inflation, batches, weight, margin, rng = case
+    rows, cols = occ.shape
+    base = AStar(robot_radius=radius, cost_weight=weight, inflation_radius=inflation,
+                 cost_scaling_factor=2.0)
+    planner = PreferClearance(base, margin) if margin else base
+    grid = OccupancyGrid(occ, resolution=res)
+    free = np.argwhere(~occ)
+    if len(free) < 2:
+        return
+    goal_cell = tuple(free[rng.integers(len(free))])
+    goal = grid.cell_to_world(*goal_cell)
+    rep = IncrementalReplanner(planner, grid, goal)
+    assert len(rep.costs) == len(rep.radii) == (2 if margin else 1)
+    for points in batches:
+        rep.add(points)
+        raw = rep.grid.occupied
+        for layer, r in zip(rep.costs, rep.radii, strict=True):
+            fresh = cell_penalty(rep.grid, r, weight, 50.0, inflation + (r - radius), 2.0)
+            np.testing.assert_array_equal(layer.penalty, fresh)
+        start_cell = tuple(free[rng.integers(len(free))])
+        xy = grid.cell_to_world(*start_cell)
+        try:
+            want = planner.plan(rep.grid, xy, goal).weighted_cost
+        except PlanningError as exc:
+            with pytest.raises(type(exc)):
+                rep.plan(rep.grid, xy)
+            continue
+        got = rep.plan(rep.grid, xy)
+        assert got.weighted_cost == pytest.approx(want, rel=1e-9, abs=1e-12)
+        blocked, cost = oracle_cell_costs(raw, res, radius, inflation, 2.0)
+        if not margin and not blocked[start_cell] and not blocked[goal_cell]:
+            graph = oracle_graph(blocked, cost, res, weight, 50.0)
+            best = cs_dijkstra(graph, directed=True, indices=start_cell[0] * cols + start_cell[1])
+            assert got.weighted_cost == pytest.approx(best[goal_cell[0] * cols + goal_cell[1]],
+                                                      rel=1e-9, abs=1e-12)
+
+
+def test_graded_repair_touches_only_the_inflation_radius() -> None:
+    """One new obstacle cell changes the penalty of cells within the inflation radius of it
+    only, and the repaired search still matches a fresh graded A*."""
+    from groundnav.navigation.replanning import CostLayer
+
+    grid = OccupancyGrid(np.zeros((40, 40), dtype=bool), resolution=0.1)
+    layer = CostLayer(grid, 0.2, 0.6, 3.0, 1.0, 50.0)
+    cells, values = layer.add(np.array([[20, 20]]))
+    d = np.hypot(cells[:, 0] - 20, cells[:, 1] - 20) * 0.1
+    assert len(cells) > 50 and d.max() <= 0.6 + 1e-9 and (values > 0).all()
+    planner = AStar(robot_radius=0.2, cost_weight=1.0, inflation_radius=0.6)
+    rep = IncrementalReplanner(planner, grid, (3.95, 2.05))
+    first = rep.plan(grid, (0.05, 2.05))
+    assert first.weighted_cost == pytest.approx(first.cost)  # nothing near: plain lengths
+    rep.add(np.array([[2.05, 2.05]]))
+    again = rep.plan(rep.grid, (0.05, 2.05))
+    fresh = planner.plan(rep.grid, (0.05, 2.05), (3.95, 2.05))
+    assert again.weighted_cost == pytest.approx(fresh.weighted_cost, rel=1e-12)
+    assert again.cost > first.cost  # it bends round the new obstacle's costs
+
+
+def test_one_shot_planner_matches_graded_astar() -> None:
+    rng = np.random.default_rng(5)
+    occ = rng.random((40, 40)) < 0.05
+    occ[:3, :3] = occ[-3:, -3:] = False
+    grid = OccupancyGrid(occ, resolution=0.1)
+    kw = {"robot_radius": 0.1, "cost_weight": 3.0, "inflation_radius": 0.6}
+    a = AStar(**kw).plan(grid, (0.05, 0.05), (3.95, 3.95))
+    d = DStarLitePlanner(**kw).plan(grid, (0.05, 0.05), (3.95, 3.95))
+    assert d.weighted_cost == pytest.approx(a.weighted_cost, rel=1e-9)
+    assert d.weighted_cost > d.cost > 0
+    sc = gn.get_scenario("subgoal-12x12").with_overrides(
+        {"global_planner.cost_weight": 2.0, "global_planner.inflation_radius": 1.0})
+    assert make_planner("dstar-lite", sc).cost_weight == 2.0
+
+
+def test_penalty_errors_name_the_field() -> None:
+    grid = OccupancyGrid(np.zeros((3, 3), dtype=bool))
+    with pytest.raises(ConfigError, match=r"penalty must have shape \(3, 3\), got \(2,\)"):
+        DStarLite(grid, (2, 2), penalty=[1.0, 2.0])
+    with pytest.raises(ConfigError, match="penalty must be finite and >= 0 in every cell, got -1"):
+        DStarLite(grid, (2, 2), penalty=np.full((3, 3), -1.0))
+    with pytest.raises(ConfigError, match="update_penalty needs a search built with a penalty"):
+        DStarLite(grid, (2, 2)).update_penalty([(0, 0)], 1.0)
+    search = DStarLite(grid, (2, 2), penalty=np.zeros((3, 3)))
+    with pytest.raises(ConfigError, match=r"new_penalty must be finite and >= 0 .*got inf"):
+        search.update_penalty([(0, 0)], math.inf)
+    with pytest.raises(OutOfBounds, match=r"changed cell \(3, 0\) is outside"):
+        search.update_penalty([(3, 0)], 1.0)
 
 
 def test_failed_margin_searches_are_counted() -> None:

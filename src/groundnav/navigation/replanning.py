@@ -7,6 +7,14 @@ by a :class:`~groundnav.navigation.mapping.LiveMap` at the search's own radius) 
 again from wherever the robot now is; the answer has the cost of a fresh search on the current
 map.
 
+Graded costs (``global_planner.cost_weight > 0``): each search carries the planner's per-cell
+penalty (:func:`~groundnav.planning.planners.cell_penalty`), kept by a :class:`CostLayer`.
+A new obstacle cell lowers the obstacle distance, and so raises the cost, only of the cells
+within the inflation radius of it: the layer recomputes those cells alone (a disc of offsets
+around each new cell, as the LiveMap's inflation does) and tells the search the cells whose
+penalty changed, so every edge whose cost changed is repaired and each answer equals a fresh
+A* with the same costs.
+
 The configured planner keeps its meaning: a planner wrapped in
 :class:`~groundnav.planning.factories.PreferClearance` gets two searches, at the preferred
 (wider) radius and at the plain one, tried in that order as the wrapper does. D* Lite searches
@@ -25,12 +33,14 @@ from typing import Any
 
 import numpy as np
 
+from groundnav.costmap import MAX_NON_LETHAL, UNKNOWN, inflation_cost
 from groundnav.errors import ConfigError, GoalOccupied, NoPathFound, PlanningError, StartOccupied
 from groundnav.grid import OccupancyGrid
-from groundnav.navigation.mapping import LiveMap
+from groundnav.navigation.mapping import LiveMap, disc_offsets
 from groundnav.planning.dstar_lite import DStarLite
 from groundnav.planning.factories import PreferClearance
 from groundnav.planning.path import Path
+from groundnav.planning.planners import cell_penalty
 
 #: Trace event kind recording the nodes one replan expanded: "N nodes expanded (...)".
 EXPANDED_EVENT = "replan_expanded"
@@ -86,6 +96,78 @@ def _search_options(planner: Any, resolution: float) -> tuple[tuple[float, ...],
     return (radius,), connectivity, corner
 
 
+def _cost_model(planner: Any) -> tuple[float, float, float, float] | None:
+    """(cost_weight, neutral_cost, inflation_radius, cost_scaling_factor) of the grid planner
+    under ``planner``, or None when it plans plain lengths."""
+    base = planner.planner if isinstance(planner, PreferClearance) else planner
+    weight = float(getattr(base, "cost_weight", 0.0) or 0.0)
+    if weight <= 0:
+        return None
+    return (weight, float(base.neutral_cost), float(base.inflation_radius),
+            float(base.cost_scaling_factor))
+
+
+class CostLayer:
+    """The grid planners' per-cell penalty of a raw grid, kept in step as cells are occupied.
+
+    The penalty is ``cost_weight * min(c, 252) / neutral_cost`` with ``c`` the costmap cost
+    (:class:`~groundnav.costmap.Costmap`, inscribed radius ``inscribed``): what
+    :func:`~groundnav.planning.planners.cell_penalty` gives on the grid with the same cells
+    occupied. An occupied cell only lowers distances, and a cost is non-zero only within the
+    inflation radius, so :meth:`add` re-evaluates the cells within that radius of the new
+    ones: their distance becomes the smaller of the kept one and the distance to the new
+    cell, computed with the distance transform's own float operations
+    (``scipy.ndimage.distance_transform_edt``: ``sqrt((dr h)^2 + (dc h)^2)``), so the costs
+    equal a fresh costmap's. Beyond the inflation radius the kept distances may stay too
+    large; their cost is 0 either way.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> layer = CostLayer(OccupancyGrid(np.zeros((1, 6), dtype=bool)), 0.0, 2.0, 1.0, 1.0, 252.0)
+    >>> cells, values = layer.add(np.array([[0, 0]]))
+    >>> cells[:, 1].tolist(), np.round(values * 252).tolist()  # 254 capped, 252 e^-d
+    ([0, 1, 2], [252.0, 92.0, 34.0])
+    """
+
+    def __init__(self, grid: OccupancyGrid, inscribed: float, inflation: float,
+                 scaling: float, cost_weight: float, neutral_cost: float) -> None:
+        self.shape = grid.shape
+        self.inscribed, self.inflation, self.scaling = inscribed, inflation, scaling
+        self.cost_weight, self.neutral_cost = cost_weight, neutral_cost
+        self.unknown = grid.unknown
+        self.penalty = cell_penalty(grid, inscribed, cost_weight, neutral_cost, inflation,
+                                    scaling)
+        self.distance = np.array(grid.distance_field(), dtype=float)  # a writable copy
+        self._disc = disc_offsets(inflation, grid.resolution)
+        off = self._disc.astype(np.float64) * grid.resolution
+        self._reach = np.sqrt(off[:, 0] * off[:, 0] + off[:, 1] * off[:, 1])
+
+    def add(self, cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Occupy ``cells`` ((K, 2) int row, col); returns the cells whose penalty changed
+        ((M, 2) int) and their new penalties ((M,) float)."""
+        cells = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+        rows, cols = self.shape
+        rr = (cells[:, None, 0] + self._disc[None, :, 0]).ravel()
+        cc = (cells[:, None, 1] + self._disc[None, :, 1]).ravel()
+        reach = np.broadcast_to(self._reach, (len(cells), len(self._reach))).ravel()
+        inside = (rr >= 0) & (rr < rows) & (cc >= 0) & (cc < cols)
+        flat = rr[inside] * cols + cc[inside]
+        dist = self.distance.reshape(-1)
+        np.minimum.at(dist, flat, reach[inside])
+        touched = np.unique(flat)
+        costs = inflation_cost(dist[touched], self.inscribed, self.inflation, self.scaling)
+        if self.unknown is not None:
+            costs[self.unknown.reshape(-1)[touched]] = UNKNOWN
+        c = np.minimum(costs, MAX_NON_LETHAL).astype(np.float64)
+        value = self.cost_weight * c / self.neutral_cost
+        penalty = self.penalty.reshape(-1)
+        differs = penalty[touched] != value
+        touched, value = touched[differs], value[differs]
+        penalty[touched] = value
+        return np.column_stack(np.divmod(touched, cols)), value
+
+
 class IncrementalReplanner:
     """D* Lite searches towards ``goal`` kept in step with the sensed obstacles.
 
@@ -124,17 +206,28 @@ class IncrementalReplanner:
         self.radii, self.connectivity, self.corner_cutting = _search_options(
             planner, grid.resolution)
         self.maps = [LiveMap(grid, r) for r in self.radii]
+        #: Per search, the graded-cost layer (empty when the planner plans plain lengths).
+        self.costs = [self._layer(grid, r) for r in self.radii] if _cost_model(planner) else []
         self.searches: list[DStarLite] = []
         gr, gc = grid.world_to_cell(*self.goal)
         if grid.in_bounds(gr, gc):  # else every query goes to the planner, which reports it
             self.searches = [
                 DStarLite(m.inflated, (int(gr), int(gc)), connectivity=self.connectivity,
-                          corner_cutting=self.corner_cutting, goal_xy=self.goal)
-                for m in self.maps
+                          corner_cutting=self.corner_cutting, goal_xy=self.goal,
+                          penalty=self.costs[i].penalty if self.costs else None)
+                for i, m in enumerate(self.maps)
             ]
         #: Nodes expanded by the last :meth:`plan`, and how many plans the full search made.
         self.last_expanded = 0
         self.fallbacks = 0
+
+    def _layer(self, grid: OccupancyGrid, radius: float) -> CostLayer:
+        """The cost layer of the search at inflation ``radius``: as :class:`PreferClearance`
+        does, a wider radius moves the costmap's inflation radius out by as much."""
+        weight, neutral, inflation, scaling = _cost_model(self.planner)
+        base = self.planner.planner if isinstance(self.planner, PreferClearance) else self.planner
+        return CostLayer(grid, radius, inflation + (radius - base.robot_radius), scaling,
+                         weight, neutral)
 
     @property
     def grid(self) -> OccupancyGrid:
@@ -143,15 +236,26 @@ class IncrementalReplanner:
 
     def add(self, points: np.ndarray) -> None:
         """Stamp obstacle ``points`` ((N, 2) m) into the maps and tell the searches."""
-        for live, search in zip(self.maps, self.searches or [None] * len(self.maps),
-                                strict=True):
+        g = self.grid
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        r, c = g.world_to_cell(pts[:, 0], pts[:, 1])
+        ok = g.in_bounds(r, c)
+        new = np.unique(np.column_stack([r[ok], c[ok]]).astype(np.int64), axis=0)
+        new = new[~g.occupied[new[:, 0], new[:, 1]]]  # the raw cells this call occupies
+        for i, live in enumerate(self.maps):
             live.add(points)
+            search = self.searches[i] if self.searches else None
             if search is not None and live.changed.size:
                 search.update(live.changed, True)
+            if self.costs and new.size:
+                cells, values = self.costs[i].add(new)
+                if search is not None:
+                    search.update_penalty(cells, values)
 
     def reset(self, grid: OccupancyGrid, points: np.ndarray) -> None:
         """Rebuild the maps from ``grid`` plus ``points`` (obstacles were forgotten) and tell
-        the searches which inflated cells changed, in either direction."""
+        the searches which inflated cells and penalties changed, in either direction (a
+        comparison of the whole maps: forgetting is rare)."""
         for i, r in enumerate(self.radii):
             old = self.maps[i].inflated.occupied
             live = LiveMap(grid, r)
@@ -161,6 +265,13 @@ class IncrementalReplanner:
                 new = live.inflated.occupied
                 cells = np.argwhere(old != new)
                 self.searches[i].update(cells, new[cells[:, 0], cells[:, 1]])
+            if self.costs:
+                before = self.costs[i].penalty
+                self.costs[i] = self._layer(live.grid, r)
+                after = self.costs[i].penalty
+                cells = np.argwhere(before != after)
+                if self.searches:
+                    self.searches[i].update_penalty(cells, after[cells[:, 0], cells[:, 1]])
 
     def plan(self, grid: OccupancyGrid, xy: tuple[float, float]) -> Path:
         """A path from world point ``xy`` to the goal (see the module docstring).

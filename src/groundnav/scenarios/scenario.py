@@ -468,11 +468,15 @@ class Scenario(BaseModel):
 
     @model_validator(mode="after")
     def _dstar_plans_lengths(self) -> Scenario:
-        cw = self.global_planner.cost_weight
-        if self.navigation.replanner == "dstar-lite" and cw > 0:
+        # D* Lite repeats the graded costs of the grid planners that have them; another
+        # planner's plan would be replanned on costs it does not use
+        gp = self.global_planner
+        graded = ("astar", "dijkstra", "dstar-lite")
+        if self.navigation.replanner == "dstar-lite" and gp.cost_weight > 0 and (
+                gp.type not in graded):
             raise ValueError(
-                "navigation.replanner 'dstar-lite' replans shortest paths only; it needs "
-                f"global_planner.cost_weight 0, got {cw:g} (or use navigation.replanner: full)"
+                f"navigation.replanner 'dstar-lite' with cost_weight {gp.cost_weight:g} needs "
+                f"global_planner.type astar, dijkstra or dstar-lite, got {gp.type!r}"
             )
         return self
 
