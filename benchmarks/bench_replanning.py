@@ -1,6 +1,7 @@
 """Nodes expanded per replan: D* Lite (navigation.replanner: dstar-lite) vs full replanning.
 
 Usage: python benchmarks/bench_replanning.py [--worlds 0:300:2] [--episodes 20] [--side 200]
+       [--costs both|lengths|graded]
 
 Full replanning is a fresh search of the configured planner per replan (A* on BARN, with its
 preferred-clearance margin search first). A node is a heap pop in both: A*'s pops (it never
@@ -28,6 +29,12 @@ The initial plan is not a replan and is excluded. Measurements, all in one proce
       (the obstacles first sensed at step k added, both replanners asked from the pose at step
       k); also with equal costs checked. This trigger suits D* Lite (a repair the change does
       not reach costs nothing) but makes many more queries than (b).
+
+   Twice with ``--costs both`` (the default): on shortest paths (``global_planner.cost_weight:
+   0``) and at the BARN defaults (graded costs, cost_weight 0.5; D* Lite then repairs the
+   penalties of the cells within the inflation radius of each sensed cell too). Costs checked
+   equal are the minimised (weighted) costs; the lower bounds of (b) are computed for the
+   shortest-path model only.
 
 2. subgoal-12x12 with ``global_planner.type: astar``, (a) and (b).
 3. Identical queries on cluttered grids (``--side``^2 cells, 25 % random obstacles): a robot
@@ -123,7 +130,7 @@ def _answer(planner, grid, xy, goal) -> tuple[float | None, int]:
         path, work = plan_counted(planner, grid, xy, goal)
     except PlanningError as exc:
         return None, int(getattr(exc, "expanded", 0) or 0)
-    return path.cost, work
+    return path.weighted_cost, work
 
 
 def _audit(tally: Tally, rep: IncrementalReplanner, xy, first: bool, ask):
@@ -157,7 +164,7 @@ def _audit(tally: Tally, rep: IncrementalReplanner, xy, first: bool, ask):
     ref, work = _answer(rep.planner, rep.grid, xy, rep.goal)
     tally.t_fresh.append(time.perf_counter() - t0)
     tally.t_dstar.append(t_d)
-    cost = None if path is None else path.cost
+    cost = None if path is None else path.weighted_cost
     if (cost is None) != (ref is None) or (cost is not None and abs(cost - ref) > 1e-9 * ref):
         tally.mismatches += 1
     tally.dstar.append(rep.last_expanded)
@@ -168,7 +175,7 @@ def _audit(tally: Tally, rep: IncrementalReplanner, xy, first: bool, ask):
         tally.pops += pops
         tally.raised += raised
         tally.reached += reached
-    model = rep.connectivity == 8 and not rep.corner_cutting
+    model = rep.connectivity == 8 and not rep.corner_cutting and not rep.costs
     if first and model and len(seen) == 1 and seen[0][3]:  # one D* Lite search answered
         search = seen[0][4]
         i = rep.searches.index(search)
@@ -281,7 +288,8 @@ def _report_tally(label: str, t: Tally) -> None:
           f"{ms_f:.2f} ms (with its inflation)")
 
 
-def barn(worlds: str) -> None:
+def barn(worlds: str, graded: bool) -> None:
+    """Part 1 on shortest paths (``graded`` False) or at the BARN defaults (graded costs)."""
     try:
         from groundnav.experiments.barn import barn_scenario, load_barn
         from groundnav.experiments.values import parse_worlds
@@ -292,21 +300,24 @@ def barn(worlds: str) -> None:
         return
     rows, outcomes = [], {m: {} for m in MODES}
     blocked, every = Tally(), Tally()
+    label = f"BARN worlds {worlds} " + ("(graded: the defaults, cost_weight 0.5)" if graded
+                                       else "(shortest paths, cost_weight 0)")
     for w in parse_worlds(worlds):
         if w not in data.cylinders:
             continue
-        # D* Lite replans lengths only, so both modes plan shortest paths (cost_weight 0)
-        sc = barn_scenario(w, data.cylinders[w]).with_overrides({"global_planner.cost_weight": 0})
+        sc = barn_scenario(w, data.cylinders[w])
+        if not graded:
+            sc = sc.with_overrides({"global_planner.cost_weight": 0})
         r, full_trace = _runs(sc, blocked)
         _replay(sc, full_trace, every)
         rows.append(r)
         for m in MODES:
             outcomes[m][r[m][1]] = outcomes[m].get(r[m][1], 0) + 1
-    _report_runs(f"BARN worlds {worlds}", rows)
+    _report_runs(label, rows)
     for m in MODES:
         print(f"  {m} outcomes (outcome/collisions): {dict(sorted(outcomes[m].items()))}")
-    _report_tally(f"BARN worlds {worlds} (b) the navigator's trigger (path blocked)", blocked)
-    _report_tally(f"BARN worlds {worlds} (c) a replan at every sensing event", every)
+    _report_tally(f"{label} (b) the navigator's trigger (path blocked)", blocked)
+    _report_tally(f"{label} (c) a replan at every sensing event", every)
 
 
 def subgoal() -> None:
@@ -372,6 +383,8 @@ def main() -> None:
     ap.add_argument("--worlds", default="0:300:2")
     ap.add_argument("--episodes", type=int, default=20)
     ap.add_argument("--side", type=int, default=200)
+    ap.add_argument("--costs", choices=("both", "lengths", "graded"), default="both",
+                    help="BARN on shortest paths, at its graded defaults, or both")
     args = ap.parse_args()
     with open("/proc/loadavg") if os.path.exists("/proc/loadavg") else open(os.devnull) as f:
         print(f"load average: {f.read().strip() or 'unknown'}; {os.cpu_count()} CPUs")
@@ -382,7 +395,8 @@ def main() -> None:
     warm.plan((0, 0))
     AStar().plan_cells(OccupancyGrid(np.zeros((3, 3), dtype=bool)), (0, 0), (2, 2))
     subgoal()
-    barn(args.worlds)
+    for graded in {"both": (False, True), "lengths": (False,), "graded": (True,)}[args.costs]:
+        barn(args.worlds, graded)
     cluttered(args.episodes, args.side)
 
 
