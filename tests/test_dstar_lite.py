@@ -223,6 +223,34 @@ def test_dstar_lite_replanner_reaches_the_goal_on_subgoal_12x12() -> None:
     assert len(work) >= trace.metrics.replans and all(n >= 0 for n in work)
 
 
+@pytest.mark.slow
+def test_dstar_lite_replanner_on_barn_at_its_graded_defaults(shared_data) -> None:
+    """BARN's defaults plan graded costs (cost_weight 0.5); the dstar-lite replanner now keeps
+    them: world 0 is reached without a collision and every search carries the penalties."""
+    from groundnav.experiments.barn import barn_scenario, load_barn
+    from groundnav.navigation import navigator
+
+    barn = shared_data / "barn"
+    if not list(barn.glob("barn_cylinders*.npz")):
+        pytest.skip("BARN data not found")
+    cylinders, _ = load_barn(barn)
+    sc = barn_scenario(0, cylinders[0]).with_overrides({"navigation.replanner": "dstar-lite"})
+    assert sc.global_planner.cost_weight > 0
+    made: list[IncrementalReplanner] = []
+
+    class Kept(IncrementalReplanner):
+        def __init__(self, *args: object) -> None:
+            super().__init__(*args)
+            made.append(self)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(navigator, "IncrementalReplanner", Kept)
+        trace = gn.run(sc)
+    assert trace.outcome.value == "reached" and trace.metrics.collisions == 0
+    assert made and all(s.graded for rep in made for s in rep.searches)
+    assert len(made[0].costs) == len(made[0].searches) == 2  # the margin level and the plain one
+
+
 def test_incremental_replanner_agrees_with_a_fresh_search() -> None:
     from groundnav.navigation.build import build
 

@@ -23,9 +23,10 @@ would be expensive (cluttered or maze-like maps: ``benchmarks/bench_replanning.p
 0.08x the nodes of a fresh A* there). Not when obstacles appear next to the robot on an
 otherwise open route (BARN): whenever the cost rises near the start, a backward search must
 widen its corridor along the whole route, while a forward A* pays the detour only where it is.
-There D* Lite expands 1.7x a fresh A*'s nodes on the same replan queries, and a scipy oracle
-in the benchmark shows that at the first replans alone any goal-rooted search must expand 0.4x
-of all of A*'s. Use A* for one-off queries.
+There D* Lite expands 1.6x a fresh A*'s nodes on the same replan queries (2.2x with BARN's
+graded costs, cost_weight 0.5: a sensed cell changes the costs of a disc around it), and a
+scipy oracle in the benchmark shows that at the first replans alone any goal-rooted search must
+expand 0.4x of all of A*'s. Use A* for one-off queries.
 
 :class:`DStarLite` is the incremental object (on an already inflated grid, cells in, Path out);
 :class:`DStarLitePlanner` is the same search as a one-shot registered global planner
