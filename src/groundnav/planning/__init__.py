@@ -192,7 +192,7 @@ def grid_planner(
             )
         if cost_weight > 0:
             raise ConfigError(f"cost_weight must be 0 for {planner} (it plans Euclidean "
-                              f"lengths; use astar or dijkstra for graded costs), got "
+                              f"lengths; use astar, dijkstra or dstar-lite for graded costs), got "
                               f"{cost_weight!r}")
         return cls(robot_radius=robot_radius)
     kwargs: dict[str, Any] = {

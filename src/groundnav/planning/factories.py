@@ -253,7 +253,7 @@ def _no_costs(scenario: Scenario, name: str) -> None:
     """Refuse graded costs (``cost_weight > 0``) for an any-angle planner."""
     if scenario.global_planner.cost_weight > 0:
         raise ConfigError(f"global_planner.cost_weight must be 0 for {name} (it plans Euclidean "
-                          "lengths; use astar or dijkstra for graded costs), got "
+                          "lengths; use astar, dijkstra or dstar-lite for graded costs), got "
                           f"{scenario.global_planner.cost_weight!r}")
 
 

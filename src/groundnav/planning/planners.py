@@ -374,7 +374,7 @@ class _GridPlanner:
             object.__setattr__(self, n, v)
         if self.uniform_costs_only and self.cost_weight > 0:
             raise ConfigError(f"cost_weight must be 0 for {self.name} (it plans uniform step "
-                              f"costs; use astar or dijkstra for graded costs), got "
+                              f"costs; use astar, dijkstra or dstar-lite for graded costs), got "
                               f"{self.cost_weight!r}")
 
     def __repr__(self) -> str:

@@ -307,7 +307,8 @@ class NavigationSpec(BaseModel):
     Ranges: distances (lookahead, tolerances, stuck_distance) up to 1000 m; times (max_time,
     replan_period, stuck_time) up to one day, 86400 s; waypoint_stride up to 1,000,000.
     ``replanner``: ``full`` plans every replan from scratch; ``dstar-lite`` keeps one D* Lite
-    search alive for the run and repairs it with the cells the sensor changed.
+    search alive for the run and repairs it with the cells the sensor changed (with
+    ``global_planner.cost_weight > 0`` it also repairs the graded costs around them).
     ``lookahead_sight``: in lookahead mode, the target is the farthest path point within the
     lookahead that the robot sees in a straight line through the inflated map.
     """
