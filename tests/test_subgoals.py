@@ -39,11 +39,28 @@ def test_final_mode_gives_only_the_goal() -> None:
 
 
 def test_reaching_several_waypoints_at_once_counts_each() -> None:
-    m = SubgoalManager(GOAL, stride=1, tolerance=1.1, path=PATH)
-    # at (1.5, 0): both (1, 0) and (2, 0) are within 1.1 m, (3, 0) is not
+    m = SubgoalManager(GOAL, stride=1, tolerance=0.5, path=PATH)
+    # at (1.5, 0): both (1, 0) and (2, 0) are within 0.5 m (exactly), (3, 0) is not
     assert m.update((1.5, 0.0)) == 2
     np.testing.assert_allclose(m.current(), [3.0, 0.0])
     assert m.reached == 2
+
+
+def test_stride_waypoints_closer_than_two_tolerances_are_thinned() -> None:
+    # a 0.25 m grid's path with a 0.5 m tolerance: every waypoint would lie inside the next
+    # one's tolerance disc; kept ones are 1 m apart along the path (the goal always kept)
+    fine = np.column_stack([np.arange(25) * 0.25, np.zeros(25)])
+    m = SubgoalManager((6.0, 0.0), stride=1, tolerance=0.5, path=fine)
+    np.testing.assert_allclose(m.waypoints[:, 0], [0.25, 1.25, 2.25, 3.25, 4.25, 5.25, 6.0])
+    gaps = np.diff(m.waypoints[:-1, 0])
+    assert gaps.min() >= 2 * 0.5
+    # along the path, not straight: a hairpin's far leg is kept though it is 0.5 m away
+    hairpin = np.array([[0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [1.0, 0.5], [0.5, 0.5],
+                        [0.0, 0.5]])
+    h = SubgoalManager((0.0, 0.5), stride=1, tolerance=0.25, path=hairpin)
+    np.testing.assert_allclose(h.waypoints, hairpin[1:])
+    h2 = SubgoalManager((0.0, 0.5), stride=1, tolerance=0.5, path=hairpin)
+    np.testing.assert_allclose(h2.waypoints, [[0.5, 0.0], [1.0, 0.5], [0.0, 0.5]])
 
 
 def test_blocked_subgoal_is_skipped_but_never_the_goal() -> None:

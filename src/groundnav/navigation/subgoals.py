@@ -16,9 +16,10 @@ MODES = ("stride", "lookahead", "final")
 class SubgoalManager:
     """Hands out sub-goals along a global path.
 
-    Modes: ``stride`` gives every ``stride``-th waypoint (the goal always kept) and advances when
-    the robot is within ``tolerance`` of the current one (or its projection on the path has
-    passed it: missed sub-goals are pruned, not chased); ``lookahead`` picks the first path
+    Modes: ``stride`` gives every ``stride``-th waypoint (the goal always kept), but no two
+    closer than ``2 * tolerance`` along the path (:func:`_spaced`), and advances when the robot
+    is within ``tolerance`` of the current one (or its projection on the path has passed it:
+    missed sub-goals are pruned, not chased); ``lookahead`` picks the first path
     point more than ``lookahead`` metres (along the path) beyond the robot's projection on the
     path, pruning passed points; ``final`` (follow_global off) gives only the final goal.
     A sub-goal for which ``blocked(x, y)`` is true is skipped (never the final goal).
@@ -103,7 +104,7 @@ class SubgoalManager:
         if self.mode == "final" or len(pts) < 2:
             self._wp_index = np.zeros(1, dtype=int)
             return goal
-        idx = np.arange(self.stride, len(pts), self.stride)
+        idx = _spaced(pts, np.arange(self.stride, len(pts), self.stride), 2.0 * self.tolerance)
         if idx.size == 0 or idx[-1] != len(pts) - 1:
             idx = np.append(idx, len(pts) - 1)
         sel = pts[idx]
@@ -253,3 +254,32 @@ class SubgoalManager:
         goal = np.asarray(self.goal, dtype=float)[None]
         self.waypoints = goal if np.allclose(target, goal[0]) else np.vstack([target[None], goal])
         self.index = 0
+
+
+def _spaced(pts: np.ndarray, idx: np.ndarray, spacing: float) -> np.ndarray:
+    """The indices ``idx`` (increasing) of path points ``pts`` thinned so that each kept point
+    lies at least ``spacing`` m along the path beyond the previous kept one (the first is kept).
+
+    Why: stride waypoints of a fine grid (0.25 m cells, tolerance 0.5 m) lie inside each
+    other's tolerance discs; the robot is then always within about a tolerance of its sub-goal,
+    every rollout passes through it and DWA's heading term (zero for a trajectory through the
+    goal, ``goal_radius``) no longer tells the samples apart, so the robot drifts off the path
+    into open space or orbits a bend. Waypoints at least two tolerances apart (as on a 1 m grid
+    with the default 0.5 m) are all kept.
+
+    Examples
+    --------
+    >>> pts = np.column_stack([np.arange(9) * 0.25, np.zeros(9)])
+    >>> _spaced(pts, np.arange(1, 9), 1.0).tolist()
+    [1, 5]
+    """
+    if idx.size == 0:
+        return idx
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+    along = s[idx]
+    keep = [0]
+    while True:
+        j = int(np.searchsorted(along, along[keep[-1]] + spacing - 1e-9))
+        if j >= idx.size:
+            return idx[keep]
+        keep.append(j)
