@@ -212,3 +212,29 @@ def test_no_replan_when_sensed_obstacles_leave_the_path_free() -> None:
     assert trace.outcome == Outcome.REACHED, trace.reason
     assert trace.metrics.sensed_unknown >= 1
     assert trace.metrics.replans == 0
+
+
+@pytest.mark.parametrize(("after", "skipped"), [((8.0, 2.0), True), ((8.0, 8.0), False)])
+def test_an_unturnable_sub_goal_is_passed_only_when_the_shortcut_is_free(after, skipped) -> None:
+    # at 1 m/s heading +x, the sub-goal (2, 3) lies 45 deg to the left at 1.41 m: inside the
+    # turning circle (0.7 rad/s: 0.7 m/s at most to pass through it). Aiming at the next one
+    # instead is fine when the straight line there is free (8, 2); the line to (8, 8) passes
+    # 0.33 m from the known obstacle (5, 5), which the path was bent to keep clear of
+    from groundnav.geometry import Pose, Twist
+    from groundnav.navigation.subgoals import SubgoalManager
+    from groundnav.scenarios.scenario import validate_dict
+
+    sc = validate_dict({
+        "name": "unturnable", "map": {"bounds": [0, 10, 0, 10], "resolution": 0.25,
+                                      "obstacles": [[5.0, 5.0]]},
+        "start": [1.0, 2.0, 0.0], "goal": [9.0, 9.0], "robot": {"radius": 0.3},
+        "global_planner": {"type": "dijkstra"}}, source="test")
+    stepper = Navigator(sc).stepper()
+    stepper.begin()
+    r = stepper._run
+    path = np.array([[1.0, 2.0], [2.0, 3.0], after, [9.0, 9.0]])
+    r.mgr = SubgoalManager(goal=(9.0, 9.0), tolerance=0.5, path=path)
+    r.pose, r.twist = Pose(1.0, 2.0, 0.0), Twist(1.0, 0.0)
+    sub = r.update_subgoals()
+    np.testing.assert_allclose(sub, after if skipped else (2.0, 3.0))
+    assert r.mgr.passed == int(skipped)

@@ -622,7 +622,10 @@ class _Run:
 
         A sub-goal inside the robot's turning circle (arrive_speed's turning limit below the
         current speed) would make the controller orbit it; the robot aims at the next one
-        instead. The final goal is never skipped (the controller slows down for it).
+        instead, but only when the straight line to that one is free in the inflated map: the
+        path bends at a sub-goal to keep clear of something, and cutting that corner (often
+        straight at the final goal) steers the controller into what the path went round. The
+        final goal is never skipped (the controller slows down for it).
         """
         state, lim, mgr = self.pose.as_array(), self.robot.limits, self.mgr
         for _ in range(3):
@@ -631,6 +634,9 @@ class _Run:
                 return
             if arrive_speed(state, sub, lim.max_speed, 1e9, lim.max_yaw_rate) >= abs(
                     self.twist.v):
+                return
+            if self.map is not None and _path_blocked(
+                    self.inflated, np.vstack([[self.xy], mgr.waypoints[mgr.index + 1]])):
                 return
             mgr.skip_passed()
 
