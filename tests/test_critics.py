@@ -88,6 +88,26 @@ def test_heading_cost_is_zero_for_a_trajectory_passing_through_the_goal_region()
     assert scored(ToGoalHeadingCritic(reach_radius=0.2), traj, context)[0] == 0.0
 
 
+def test_fox_heading_through_an_intermediate_sub_goal_aims_along_the_path_beyond():
+    # sub-goal (1, 0); the path turns north there (to the final goal (1, 3)). Both rollouts
+    # pass through the sub-goal: one ends at (1, 0.5) heading north, at the path point 2 m past
+    # the sub-goal, (1, 2); the other ends at (0.5, 0) heading west, away from it
+    path = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [1.0, 2.0], [1.0, 3.0]])
+    north = np.vstack([straight(0, 0, 0.0, length=1.0), straight(1, 0, math.pi / 2, 0.5)])
+    west = np.vstack([straight(0, 0, 0.0, length=1.0), straight(1, 0, math.pi, 0.5)])
+    trajs = np.stack([north, west])
+    critic = FoxHeadingCritic(reach_radius=0.25, carrot=2.0)
+    got = scored(critic, trajs, ctx(np.zeros((2, 2)), goal=(1.0, 0.0), path=path))
+    west_angle = math.pi - math.atan2(2.0, 0.5)  # heading pi, bearing to (1, 2) from (0.5, 0)
+    np.testing.assert_allclose(got, [0.0, west_angle / math.pi], atol=1e-12)
+    # the final goal (the path ends there): passing through it is arriving, both score 0
+    final = scored(critic, trajs, ctx(np.zeros((2, 2)), goal=(1.0, 0.0), path=path[:2]))
+    np.testing.assert_allclose(final, [0.0, 0.0])
+    # without a path there is nothing beyond: the plain rule
+    np.testing.assert_allclose(scored(critic, trajs, ctx(np.zeros((2, 2)), goal=(1.0, 0.0))),
+                               [0.0, 0.0])
+
+
 def test_speed_cost_prefers_max_speed_or_the_arrive_speed():
     samples = [[0.2, 0.0], [0.5, 0.1], [1.0, 0.0]]
     robot = RobotModel(KinematicLimits(max_speed=1.0))

@@ -170,18 +170,26 @@ def _goal_angle(poses: np.ndarray, goal: np.ndarray) -> np.ndarray:
     return np.abs(wrap_angle(bearing - poses[:, 2]))
 
 
-def _heading_cost(trajectories: np.ndarray, goal: np.ndarray, reach_radius: float) -> np.ndarray:
+def _heading_cost(trajectories: np.ndarray, goal: np.ndarray, reach_radius: float,
+                  beyond: np.ndarray | None = None) -> np.ndarray:
     """Goal angle at the final pose; 0 for trajectories that pass within ``reach_radius`` of the
-    goal (they get there within the horizon, so where they point afterwards does not matter).
+    goal (they get there within the horizon, so where they point afterwards does not matter),
+    or, with ``beyond`` (a point of the path past an intermediate sub-goal), their final pose's
+    angle to that point.
 
-    Without this, a goal closer than the horizon's reach makes every trajectory that drives
-    through it score badly (its end pose has the goal behind it) and DWA orbits the goal.
+    Without the reach radius, a goal closer than the horizon's reach makes every trajectory
+    that drives through it score badly (its end pose has the goal behind it) and DWA orbits the
+    goal. For an intermediate sub-goal a score of 0 is wrong the other way: when the sub-goal
+    is near, every rollout passes through it, the heading term says nothing, and the other
+    terms (free space) turn the robot away from the path at full speed; where it heads after
+    passing is exactly what matters there.
     """
     ang = _goal_angle(trajectories[:, -1, :], goal)
     if reach_radius <= 0:
         return ang
     d2 = (trajectories[:, :, 0] - goal[0]) ** 2 + (trajectories[:, :, 1] - goal[1]) ** 2
-    return np.where(d2.min(axis=1) <= reach_radius**2, 0.0, ang)
+    through = 0.0 if beyond is None else _goal_angle(trajectories[:, -1, :], beyond)
+    return np.where(d2.min(axis=1) <= reach_radius**2, through, ang)
 
 
 @dataclass
@@ -427,18 +435,52 @@ class FoxHeadingCritic(BaseCritic):
     weight : float
         Gain alpha (dimensionless).
     reach_radius : float
-        Trajectories passing within this of the goal score 0 (m), as in
-        :class:`ToGoalHeadingCritic`.
+        Trajectories passing within this of the goal (m) score 0 when it is the final goal, as
+        in :class:`ToGoalHeadingCritic`; when it is an intermediate sub-goal (``context.path``
+        goes on past it) they score their final pose's angle to the path point ``carrot`` m
+        past the sub-goal (:func:`path_point_beyond`): a robot that passes a sub-goal should
+        head on along the path. (PythonRobotics' ``to_goal`` keeps the plain rule: the golden
+        traces of subgoal-12x12 pin it.)
+    carrot : float
+        How far past an intermediate sub-goal (m, along the path) that point lies; the preset
+        uses the fastest rollout's reach, max_speed * predict_time (as the ROS local goal).
     name : str
         Key of the score in the evaluation.
     """
 
     weight: float = 0.15
     reach_radius: float = 0.0
+    carrot: float = 3.0
     name: str = "fox_heading"
 
     def score(self, trajectories: np.ndarray) -> np.ndarray:
-        return _heading_cost(trajectories, self.context.goal, self.reach_radius) / math.pi
+        ctx = self.context
+        beyond = path_point_beyond(ctx.path, ctx.goal, self.carrot)
+        return _heading_cost(trajectories, ctx.goal, self.reach_radius, beyond) / math.pi
+
+
+def path_point_beyond(path: np.ndarray | None, subgoal: np.ndarray,
+                      distance: float) -> np.ndarray | None:
+    """The point of the path ``distance`` m (along it) past the vertex nearest the intermediate
+    ``subgoal``, or the path's end when it is shorter; None without a path, when the sub-goal
+    is the path's end (the final goal) or ``distance`` is 0.
+
+    Examples
+    --------
+    >>> path = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [1.0, 2.0], [1.0, 3.0]])
+    >>> path_point_beyond(path, np.array([1.0, 0.0]), 2.0).tolist()  # the path turns north
+    [1.0, 2.0]
+    >>> path_point_beyond(path, np.array([1.0, 3.0]), 2.0) is None  # the final goal
+    True
+    """
+    if (path is None or len(path) < 2 or distance <= 0
+            or math.hypot(path[-1, 0] - subgoal[0], path[-1, 1] - subgoal[1]) <= 1e-9):
+        return None
+    i0 = int(np.argmin(np.hypot(*(path - subgoal).T)))
+    along = np.cumsum(np.hypot(*np.diff(path[i0:], axis=0).T))
+    if along.size == 0:
+        return None
+    return path[min(i0 + int(np.searchsorted(along, distance - 1e-9)) + 1, len(path) - 1)]
 
 
 @dataclass

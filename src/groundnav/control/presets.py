@@ -133,7 +133,8 @@ def fox1997(config: DWAConfig) -> Preset:
     wb = lim.max_delta_yaw_rate if g.brake_yaw_decel is None else g.brake_yaw_decel
     return Preset((
         FoxAdmissibilityCritic(vb, wb, w.safety_margin, g.distance_cap),
-        FoxHeadingCritic(g.heading_gain, w.goal_radius),
+        # past an intermediate sub-goal: aim along the path as far as the fastest rollout goes
+        FoxHeadingCritic(g.heading_gain, w.goal_radius, lim.max_speed * w.predict_time),
         FoxDistanceCritic(g.distance_gain, g.distance_cap),
         FoxVelocityCritic(g.velocity_gain),
     ))
