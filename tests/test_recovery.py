@@ -8,7 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from groundnav.geometry import Pose
+from groundnav.geometry import Pose, Twist
 from groundnav.navigation.recovery import (
     LADDER,
     CirclingDetector,
@@ -89,11 +89,18 @@ def test_circling_quiet_while_approaching_or_turning_less_than_a_loop() -> None:
 
 
 def test_face_subgoal_turns_towards_the_subgoal_for_the_bearing() -> None:
-    limits = SimpleNamespace(max_yaw_rate=0.5, max_delta_yaw_rate=1.0)
-    ctx = SimpleNamespace(t=3.0, pose=Pose(0.0, 0.0, 0.0), robot=SimpleNamespace(limits=limits),
+    limits = SimpleNamespace(max_yaw_rate=0.5, max_delta_yaw_rate=1.0, max_accel=0.2)
+    ctx = SimpleNamespace(t=3.0, pose=Pose(0.0, 0.0, 0.0), twist=Twist(0.0, 0.0),
+                          robot=SimpleNamespace(limits=limits),
                           subgoal=lambda: np.array([0.0, -2.0]))
     ov = FaceSubgoal().start(ctx)
     assert ov.twist.v == 0.0 and ov.twist.omega == -0.5  # the sub-goal is to the right
     assert ov.until == pytest.approx(3.0 + (math.pi / 2) / 0.5 + 0.5 / 1.0)
+    # still driving at 0.8 m/s: 4 s of braking first, the quarter turn spread over them and
+    # the pi s it takes at full rate
+    ctx.twist = Twist(0.8, 0.5)
+    moving = FaceSubgoal().start(ctx)
+    assert moving.until == pytest.approx(3.0 + 4.0 + math.pi + 0.5)
+    assert moving.twist.omega * (4.0 + math.pi) == pytest.approx(-math.pi / 2)
     ctx.subgoal = lambda: np.array([2.0, 0.01])
     assert FaceSubgoal().start(ctx) is None  # already facing it

@@ -223,6 +223,7 @@ class RecoveryContext(Protocol):
 
     t: float
     pose: Pose
+    twist: Twist
     robot: RobotModel
 
     def subgoal(self) -> np.ndarray:
@@ -358,16 +359,25 @@ class FaceSubgoal:
 
     def start(self, ctx: RecoveryContext) -> Override | None:
         """An in-place turn towards the sub-goal for as long as the bearing needs at
-        ``max_yaw_rate`` (plus the time to stop turning), or None when already facing it."""
+        ``max_yaw_rate`` (plus the time to stop turning), or None when already facing it.
+
+        A robot still moving first has to brake (|v| / max_accel: 5 s from 1 m/s at 0.2
+        m/s^2), turning all the while; the yaw rate is then lowered so that the turn spread
+        over braking and turning is the bearing, and the override lasts that much longer.
+        Without it the override ends while the robot still drives at most of its speed, and
+        the orbit goes on.
+        """
         sub = ctx.subgoal()
         bearing = wrap_angle(math.atan2(sub[1] - ctx.pose.y, sub[0] - ctx.pose.x)
                              - ctx.pose.yaw)
         lim = ctx.robot.limits
         if abs(bearing) < 0.1:
             return None
-        duration = abs(bearing) / lim.max_yaw_rate + lim.max_yaw_rate / lim.max_delta_yaw_rate
-        return Override(self.name, Twist(0.0, math.copysign(lim.max_yaw_rate, bearing)),
-                        ctx.t + duration)
+        brake = abs(ctx.twist.v) / lim.max_accel
+        turn = abs(bearing) / lim.max_yaw_rate
+        rate = lim.max_yaw_rate * turn / (brake + turn)
+        duration = brake + turn + lim.max_yaw_rate / lim.max_delta_yaw_rate
+        return Override(self.name, Twist(0.0, math.copysign(rate, bearing)), ctx.t + duration)
 
 
 @dataclass(frozen=True)
