@@ -413,3 +413,18 @@ def test_stop_ahead_caps_the_preferred_speed_by_the_braking_distance():
     assert cmd.v == pytest.approx(1.0)
     with pytest.raises(ConfigError, match=r"^stop_ahead must be .* got -1\.0$"):
         planner.command(Pose(0, 0, 0), Twist(1.0, 0.0), (1.0, 0.0), free, stop_ahead=-1.0)
+
+
+@pytest.mark.parametrize("objective", ["pythonrobotics", "fox1997", "ros"])
+def test_no_admissible_step_grazes_through_a_point_the_robot_already_touches(objective):
+    # a 0.5 m disc at 1 m/s leaves a point it touches (clearance 1e-8 m): the point is 0.4999
+    # m above the chord of a straight step, so driving on passes 0.1 mm inside it mid-step,
+    # though every rollout pose (the first 0.1 m ahead) is clear by more than the chord bound
+    point = np.array([[0.01, 0.4999]])
+    cfg = DWAConfig(objective=objective, robot_radius=0.5, **FAST)
+    _, ev = DWAPlanner(cfg).command(Pose(0, 0, 0), Twist(1.0, 0.0), GOAL, point)
+    ends = ev.trajectories[:, 0, :2]  # where each sample's next step ends (the centre moves
+    t = np.clip(ends @ point[0] / (ends * ends).sum(1), 0.0, 1.0)  # straight from the origin)
+    gap = np.hypot(*(point[0] - t[:, None] * ends).T) - 0.5  # hand geometry: point to chord
+    assert gap.min() < 0  # some steps do pass through it
+    assert np.all(gap[ev.admissible] > 0)

@@ -37,7 +37,10 @@ Built-in objectives (``DWAConfig.objective``), each documented against its sourc
     collide within predict_time are rejected as for every objective. The default gains
     (0.15, 0.2, 1.0) are groundnav's, balanced like PythonRobotics'; heading-dominated gains
     stall in front of the dwa-field wall. The paper's smoothing of the objective over the
-    velocity space is not implemented.
+    velocity space is not implemented. The paper steers to one goal; for an intermediate
+    sub-goal of a global path a trajectory through it is scored by its final angle to the path
+    point ``max_speed * predict_time`` m further on, not 0
+    (:class:`~groundnav.control.critics.FoxHeadingCritic`).
 ``"ros"``
     ROS ``dwa_local_planner`` (wiki.ros.org/dwa_local_planner, base_local_planner's
     MapGridCostFunction / ObstacleCostFunction / OscillationCostFunction): path_distance_bias *
@@ -82,6 +85,7 @@ from groundnav.control.config import (
 from groundnav.control.critics import Critic, CriticContext, Selector, free_arc_distance
 from groundnav.control.obstacles import (
     MovingObstacles,
+    PointObstacles,
     as_obstacles,
     predicted_clearance,
     trajectory_clearance,
@@ -388,6 +392,7 @@ class DWAPlanner:
         if self.robot.shape == "rectangle":
             min_clear = np.minimum(min_clear, self._first_step_clearance(obs, state, samples))
         min_clear = min_clear - chord_shortfall(samples[:, 0], win.dt, self.robot)
+        min_clear = self._leaving_clearance(obs, state, traj, samples, min_clear)
         static_clear = min_clear
         if moving is not None and len(moving):
             min_clear = np.minimum(min_clear, self._predicted(moving, state, traj, steps))
@@ -469,6 +474,43 @@ class DWAPlanner:
         clear = trajectory_clearance(obs, poses, self.robot, self.config.window.obstacle_range)
         sweep = 2.0 * self.robot.footprint_radius * np.sin(np.abs(samples[:, 1]) * dt / (4 * m))
         return clear - sweep
+
+    def _leaving_clearance(self, obs: Any, state: np.ndarray, traj: np.ndarray,
+                           samples: np.ndarray, min_clear: np.ndarray) -> np.ndarray:
+        """``min_clear`` lowered for the samples whose next step touches an obstacle the disc
+        robot is already almost touching.
+
+        The rollout's clearance is taken at its poses, the first a step ahead, and the bound
+        for the motion in between (:func:`chord_shortfall`) assumes that clearance at both
+        ends of the chord; the start of the first chord is the current pose, which the rollout
+        does not contain. Within the shortfall of a point (a graze at ``safety_margin`` 0) a
+        step whose end is clear can pass through it. For those samples (and only those: the
+        cheap test is that the current clearance is within the shortfall) the step is checked
+        exactly, the disc's centre moving along the chord (turn, then drive straight), and a
+        sample that touches is made inadmissible. Nothing else changes.
+        """
+        if self.robot.shape != "circle" or not isinstance(obs, PointObstacles) or not len(obs):
+            return min_clear
+        win, r = self.config.window, self.robot.radius
+        gap = chord_shortfall(samples[:, 0], win.dt, self.robot)
+        here = float(obs.clearance(state[None, :3], self.robot, win.obstacle_range)[0])
+        near = np.flatnonzero(here - gap <= 0)
+        if near.size == 0:
+            return min_clear
+        a = state[:2]
+        reach = here + r + obs.radius + float(np.abs(samples[near, 0]).max()) * win.dt + 1e-6
+        pts = obs.points[np.hypot(*(obs.points - a).T) <= reach]
+        if len(pts) == 0:
+            return min_clear
+        ab = traj[near, 0, :2] - a  # (n, 2) chords
+        ap = pts - a  # (m, 2)
+        t = np.clip((ab @ ap.T) / np.maximum((ab * ab).sum(1), 1e-300)[:, None], 0.0, 1.0)
+        foot = a + t[:, :, None] * ab[:, None, :]  # (n, m, 2) nearest chord points
+        exact = np.hypot(*(pts[None] - foot).transpose(2, 0, 1)).min(axis=1) - r - obs.radius
+        out = min_clear.copy()
+        touch = exact <= 0
+        out[near[touch]] = np.minimum(out[near[touch]], exact[touch])
+        return out
 
     def _braking_clearance(self, obs: Any, traj: np.ndarray, samples: np.ndarray,
                            steps: np.ndarray | None, min_clear: np.ndarray) -> np.ndarray:
