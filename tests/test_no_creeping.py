@@ -9,8 +9,10 @@ term rewarding max_speed beside a sub-goal (now the pass speed, test_dwa).
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from groundnav.geometry import point_to_polyline_distance
@@ -83,3 +85,48 @@ def test_turtlebot3_with_a_cell_of_planning_margin_reaches_the_goal(shared_data,
                             global_planner={"inflation_margin": 0.075}))
     assert trace.outcome == Outcome.REACHED, trace.reason
     assert trace.metrics.collisions == 0 and trace.metrics.time < 90.0
+
+
+#: A 8 m wall across the straight line from the start to the goal in a 12 m room, 2 m gaps at
+#: its ends. Pure DWA (no global planner) with the ros objective stalls facing its middle, a
+#: local minimum: before plan_on_sensed it timed out after 90 s of the ladder's replan, rotate,
+#: back_up, twice over.
+WALL = (6.0, 2.0, 6.0, 10.0)
+ROOM = (0.0, 12.0, 0.0, 12.0)
+
+
+def _wall_across(**navigation):
+    return validate_dict({
+        "name": "wall-across", "map": {"bounds": list(ROOM), "resolution": 0.1, "walls": True,
+                                       "segments": [list(WALL)]},
+        "robot": {"radius": 0.3}, "start": [2.0, 6.0, 0.0], "goal": [10.0, 6.0],
+        "global_planner": {"type": "none"}, "local_planner": {"objective": "ros"},
+        "navigation": {"max_time": 90.0, **navigation}}, source="wall-across")
+
+
+def _segment_distance(xy: np.ndarray, seg: tuple[float, float, float, float]) -> np.ndarray:
+    """Distance (m) from each point of ``xy`` (N, 2) to the segment (x0, y0, x1, y1)."""
+    a, b = np.array(seg[:2]), np.array(seg[2:])
+    t = np.clip((xy - a) @ (b - a) / float((b - a) @ (b - a)), 0.0, 1.0)
+    return np.hypot(*(xy - (a + t[:, None] * (b - a))).T)
+
+
+def test_pure_dwa_stuck_before_a_wall_plans_on_the_sensed_map_and_gets_round() -> None:
+    old_ladder = ["replan", "rotate", "back_up", "skip_subgoal"]
+    before = run(_wall_across(recovery_behaviours=old_ladder))
+    assert before.outcome in (Outcome.TIMEOUT, Outcome.STUCK)
+    trace = run(_wall_across())
+    assert trace.outcome == Outcome.REACHED, trace.reason
+    assert any(e.kind == "plan" and "sensed map" in e.message for e in trace.events)
+    # clearance from the walls as drawn (hand geometry, not the navigator's obstacle points),
+    # over the recorded poses and ten points along each step
+    p = trace.poses[:, :2]
+    f = np.linspace(0.0, 1.0, 11)[None, :, None]
+    xy = (p[:-1, None] + f * (p[1:, None] - p[:-1, None])).reshape(-1, 2)
+    x0, x1, y0, y1 = ROOM
+    walls = [WALL, (x0, y0, x1, y0), (x1, y0, x1, y1), (x1, y1, x0, y1), (x0, y1, x0, y0)]
+    gap = min(float(_segment_distance(xy, w).min()) for w in walls) - 0.3
+    # the world holds the walls as points 0.1 m apart: a 0.3 m disc clear of them may reach
+    # 0.3 - sqrt(0.3^2 - 0.05^2) = 4.2 mm past the line between two of them, no further
+    assert gap > -(0.3 - math.sqrt(0.3**2 - 0.05**2))
+    assert trace.metrics.collisions == 0

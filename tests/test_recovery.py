@@ -14,8 +14,10 @@ from groundnav.navigation.recovery import (
     CirclingDetector,
     FaceSubgoal,
     OscillationDetector,
+    PlanOnSensed,
     ProgressChecker,
     RecoveryLadder,
+    default_behaviours,
 )
 
 
@@ -104,3 +106,24 @@ def test_face_subgoal_turns_towards_the_subgoal_for_the_bearing() -> None:
     assert moving.twist.omega * (4.0 + math.pi) == pytest.approx(-math.pi / 2)
     ctx.subgoal = lambda: np.array([2.0, 0.01])
     assert FaceSubgoal().start(ctx) is None  # already facing it
+
+
+def test_ladder_skips_behaviours_that_do_not_apply_without_taking_a_turn() -> None:
+    planned = SimpleNamespace(global_planning=True)
+    lad = RecoveryLadder(default_behaviours(("plan_on_sensed", "replan", "wait")))
+    assert lad.names_for(planned) == ("replan", "wait")
+    assert [lad.next(planned).name, lad.next(planned).name, lad.next(planned)] == [
+        "replan", "wait", None]
+    lad.reset()
+    assert lad.next(SimpleNamespace(global_planning=False)).name == "plan_on_sensed"
+
+
+def test_plan_on_sensed_turns_to_the_first_subgoal_only_when_a_path_was_found() -> None:
+    limits = SimpleNamespace(max_yaw_rate=0.5, max_delta_yaw_rate=1.0, max_accel=0.2)
+    ctx = SimpleNamespace(t=1.0, pose=Pose(0.0, 0.0, 0.0), twist=Twist(0.0, 0.0),
+                          robot=SimpleNamespace(limits=limits), global_planning=False,
+                          subgoal=lambda: np.array([0.0, 2.0]), plan_on_sensed=lambda: False)
+    assert PlanOnSensed().start(ctx) is None  # no path: nothing to turn to, the ladder goes on
+    ctx.plan_on_sensed = lambda: True
+    ov = PlanOnSensed().start(ctx)
+    assert ov.twist.omega == 0.5 and ov.until == pytest.approx(1.0 + math.pi + 0.5)

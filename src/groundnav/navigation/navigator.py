@@ -52,10 +52,16 @@ from groundnav.control.obstacles import (
     PointObstacles,
     predicted_clearance,
 )
-from groundnav.errors import NoPathFound, PlanningError
+from groundnav.errors import MapError, NoPathFound, PlanningError
 from groundnav.geometry import Pose, Twist, wrap_angle
 from groundnav.grid import OccupancyGrid
-from groundnav.navigation.build import Parts, build, needs_path
+from groundnav.navigation.build import (
+    Parts,
+    build,
+    controller_path_planner,
+    known_map,
+    needs_path,
+)
 from groundnav.navigation.mapping import LiveMap
 from groundnav.navigation.recovery import (
     CirclingDetector,
@@ -258,6 +264,7 @@ class _Run:
         self.t = 0.0
         self.k = 0
         self.use_global = parts.global_planner is not None
+        self.planner = parts.global_planner  # or the one PlanOnSensed adopts when stuck
         self.follow = self.nav.follow_global and self.use_global and not parts.path_for_controller
         # a controller that follows a path gets the planned one even when sub-goals do not
         self.give_path = needs_path(self.controller) and self.use_global and not self.follow
@@ -541,7 +548,7 @@ class _Run:
             finally:
                 self.plan_work += self.replanner.last_expanded
         try:
-            path, work = plan_counted(self.parts.global_planner, self.grid, xy, self.sc.goal)
+            path, work = plan_counted(self.planner, self.grid, xy, self.sc.goal)
         except PlanningError as exc:
             self.plan_work += exc.expanded
             raise
@@ -810,10 +817,10 @@ class _Run:
         stalled = f"no progress of {nav.stuck_distance:g} m in {nav.stuck_time:g} s"
         if not nav.recovery:
             raise _Finished(Outcome.STUCK, f"{stalled} (recovery disabled)")
-        behaviour = self.ladder.next()
+        behaviour = self.ladder.next(self)
         if behaviour is None:
             raise _Finished(Outcome.STUCK, f"{stalled} after every recovery "
-                                           f"({', '.join(self.ladder.names)})"
+                                           f"({', '.join(self.ladder.names_for(self))})"
                             + (" (oscillating)" if osc else ""))
         self.rec.recoveries += 1
         self.rec.event(tn, "recovery",
@@ -853,6 +860,42 @@ class _Run:
         if skipped:
             self.rec.event(self.t, "skip", "skipped the current sub-goal")
         return skipped
+
+    @property
+    def global_planning(self) -> bool:
+        return self.planner is not None
+
+    def plan_on_sensed(self) -> bool:
+        """No global planner and stuck: A* (:func:`controller_path_planner`) on the known map
+        with the sensed obstacles stamped in; when a path exists it becomes the global path,
+        followed by sub-goals (``navigation.subgoal_mode``) and replanned when blocked, for the
+        rest of the run."""
+        if self.planner is not None:
+            return False
+        p, why = self.parts, "no global planner, stuck"
+        try:
+            live = LiveMap(p.grid if p.grid is not None else known_map(self.sc)[0],
+                           p.inflation_radius)
+        except MapError as exc:
+            self.rec.event(self.t, "replan_failed", f"{why}: no map to plan on: {exc}")
+            return False
+        live.add(p.unknown[self.active])
+        planner = controller_path_planner(self.sc)
+        try:
+            path, work = plan_counted(planner, live.grid, self.xy, self.sc.goal)
+        except PlanningError as exc:
+            self.rec.event(self.t, "replan_failed", f"{why}: no path on the sensed map: {exc}")
+            return False
+        self.map, self.planner, self.path, self.follow = live, planner, path, True
+        self.mgr = self._subgoal_manager()
+        self.last_replan = self.t
+        self.rec.replans += 1
+        self.rec.global_path(self.k + 1, path.points)
+        mode = self.nav.subgoal_mode
+        self.rec.event(self.t, "plan", f"{why}: planned a path of {path.cost:.2f} m on the "
+                       f"sensed map (A*, {work} nodes expanded); sub-goals ({mode}) follow it "
+                       "from now on")
+        return True
 
     def clear_sensed(self) -> int:
         p = self.parts

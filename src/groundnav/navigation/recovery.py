@@ -242,6 +242,17 @@ class RecoveryContext(Protocol):
         """Forget sensed obstacles the sensor does not see now; how many were forgotten."""
         ...
 
+    @property
+    def global_planning(self) -> bool:
+        """Whether the run plans global paths (a global planner, or a path adopted by
+        :class:`PlanOnSensed`)."""
+        ...
+
+    def plan_on_sensed(self) -> bool:
+        """Plan a grid path to the goal on the known + sensed map and follow it with
+        sub-goals for the rest of the run; whether one was found."""
+        ...
+
 
 @dataclass
 class Override:
@@ -457,6 +468,45 @@ class ClearSensed:
         return None
 
 
+@dataclass(frozen=True)
+class PlanOnSensed:
+    """For a run with no global planner: plan an A* path on what the robot knows and has
+    sensed, and steer along it by sub-goals from then on.
+
+    Pure DWA aiming straight at the goal stalls before a wall or disc lying across the line to
+    it, a local minimum of its objective (Fox et al. 1997 note DWA alone is not complete; the
+    usual remedy is a global path, as in move_base). The behaviour applies only while the run
+    has no global path, so runs with a global planner never see it (their ladder is unchanged),
+    and a run that never gets stuck is untouched.
+    """
+
+    name: str = "plan_on_sensed"
+
+    @classmethod
+    def from_scenario(cls, scenario: Any) -> PlanOnSensed:
+        """The behaviour with its defaults (the scenario sets nothing for it)."""
+        return cls()
+
+    def applies(self, ctx: RecoveryContext) -> bool:
+        """Only while the run has no global path to follow."""
+        return not ctx.global_planning
+
+    def start(self, ctx: RecoveryContext) -> Override | None:
+        """Ask ``ctx`` to plan on the sensed map; with a path, turn to face its first sub-goal
+        (:class:`FaceSubgoal`: the robot stalled facing the obstacle, and a controller pointed
+        at the sub-goal drives off); without one, None (the ladder goes on at the next stall)."""
+        if not ctx.plan_on_sensed():
+            return None
+        return FaceSubgoal().start(ctx)
+
+
+def applies(behaviour: Any, ctx: Any) -> bool:
+    """Whether ``behaviour`` applies to the run ``ctx`` (a behaviour without an ``applies``
+    method always does; with ``ctx`` None every one does)."""
+    check = getattr(behaviour, "applies", None)
+    return ctx is None or check is None or bool(check(ctx))
+
+
 def default_behaviours(names: Sequence[str] = DEFAULT_RECOVERIES,
                        scenario: Any = None) -> tuple[Any, ...]:
     """Behaviour objects for ``names`` from the registry.
@@ -487,13 +537,14 @@ def default_behaviours(names: Sequence[str] = DEFAULT_RECOVERIES,
 
 @dataclass
 class RecoveryLadder:
-    """Escalating recovery behaviours; ``next()`` returns the next one or None when exhausted.
+    """Escalating recovery behaviours; ``next(ctx)`` returns the next one that applies to the
+    run ``ctx`` (see :func:`applies`), or None when exhausted.
 
     Examples
     --------
     >>> ladder = RecoveryLadder()
-    >>> [ladder.next().name for _ in range(4)], ladder.next()
-    (['replan', 'rotate', 'back_up', 'skip_subgoal'], None)
+    >>> [ladder.next().name for _ in range(5)], ladder.next()
+    (['plan_on_sensed', 'replan', 'rotate', 'back_up', 'skip_subgoal'], None)
     """
 
     behaviours: tuple[Any, ...] = field(default_factory=default_behaviours)
@@ -504,13 +555,19 @@ class RecoveryLadder:
         """The behaviours' names, in escalation order."""
         return tuple(b.name for b in self.behaviours)
 
-    def next(self) -> Any | None:
-        """The next behaviour to try, or None when all have been tried."""
-        if self.level >= len(self.behaviours):
-            return None
-        b = self.behaviours[self.level]
-        self.level += 1
-        return b
+    def names_for(self, ctx: Any) -> tuple[str, ...]:
+        """The names of the behaviours that apply to the run ``ctx``, in escalation order."""
+        return tuple(b.name for b in self.behaviours if applies(b, ctx))
+
+    def next(self, ctx: Any = None) -> Any | None:
+        """The next behaviour that applies to ``ctx`` (skipped ones take no turn), or None
+        when all have been tried."""
+        while self.level < len(self.behaviours):
+            b = self.behaviours[self.level]
+            self.level += 1
+            if applies(b, ctx):
+                return b
+        return None
 
     def reset(self) -> None:
         """Start again from the first behaviour (after the robot made progress)."""
