@@ -477,11 +477,17 @@ def path_point_beyond(path: np.ndarray | None, subgoal: np.ndarray,
     if (path is None or len(path) < 2 or distance <= 0
             or math.hypot(path[-1, 0] - subgoal[0], path[-1, 1] - subgoal[1]) <= 1e-9):
         return None
-    i0 = int(np.argmin(np.hypot(*(path - subgoal).T)))
+    return _point_along(path, subgoal, distance - 1e-9)
+
+
+def _point_along(path: np.ndarray, near: np.ndarray, distance: float) -> np.ndarray | None:
+    """The path point ``distance`` m (along the path) beyond the vertex nearest ``near``, or the
+    path's end when it is shorter; None when that vertex is the path's last."""
+    i0 = int(np.argmin(np.hypot(*(path - near).T)))
     along = np.cumsum(np.hypot(*np.diff(path[i0:], axis=0).T))
     if along.size == 0:
         return None
-    return path[min(i0 + int(np.searchsorted(along, distance - 1e-9)) + 1, len(path) - 1)]
+    return path[min(i0 + int(np.searchsorted(along, distance)) + 1, len(path) - 1)]
 
 
 @dataclass
@@ -556,10 +562,8 @@ def local_goal(context: CriticContext, lookahead: float | None) -> np.ndarray:
     path = context.path
     if lookahead is None or path is None or len(path) < 2:
         return context.goal
-    i0 = int(np.argmin(np.hypot(*(path - context.pose[:2]).T)))
-    along = np.cumsum(np.hypot(*np.diff(path[i0:], axis=0).T))
-    j = int(np.searchsorted(along, lookahead))
-    return path[min(i0 + j + 1, len(path) - 1)] if along.size else path[-1]
+    point = _point_along(path, context.pose[:2], lookahead)
+    return path[-1] if point is None else point
 
 
 def _forward_points(trajectories: np.ndarray, distance: float) -> np.ndarray:
