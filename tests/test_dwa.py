@@ -428,3 +428,114 @@ def test_no_admissible_step_grazes_through_a_point_the_robot_already_touches(obj
     gap = np.hypot(*(point[0] - t[:, None] * ends).T) - 0.5  # hand geometry: point to chord
     assert gap.min() < 0  # some steps do pass through it
     assert np.all(gap[ev.admissible] > 0)
+
+
+def _drive_at_wall_stop(stop_check: bool, objective: str, shape: str) -> float:
+    """Closest approach (m, footprint, brute force) of a robot at 2 m/s towards a wall 3 m
+    ahead, 0.5 s horizon, 1 m/s^2 braking (2 m to stop), goal behind the wall."""
+    import groundnav as gn
+
+    wall = np.column_stack([np.full(81, 3.5), np.linspace(-2.0, 2.0, 81)])
+    cfg = gn.DWAConfig(max_speed=2.0, min_speed=0.0, max_accel=1.0, predict_time=0.5, dt=0.1,
+                       v_resolution=0.1, yaw_rate_resolution=0.1, robot_radius=0.3,
+                       robot_type=shape, robot_length=0.6, robot_width=0.4,
+                       objective=objective, stop_check=stop_check)
+    planner, robot = gn.DWAPlanner(cfg), cfg.robot_model
+    pose, twist = gn.Pose(0.0, 0.0, 0.0), gn.Twist(2.0, 0.0)
+    closest = np.inf
+    for _ in range(60):
+        twist, _ = planner.command(pose, twist, (8.0, 0.0), wall)
+        if shape == "circle":
+            new = robot.step(pose, twist, 0.1)
+            closest = min(closest, float(np.hypot(*(wall - [new.x, new.y]).T).min()) - 0.3)
+        else:
+            closest = min(closest, _dense_step_clearance(robot, pose.as_array(), twist.v,
+                                                         twist.omega, 0.1, wall, n=200))
+            new = robot.step(pose, twist, 0.1)
+        pose = new
+    return closest
+
+
+@pytest.mark.parametrize("shape", ["circle", "rectangle"])
+@pytest.mark.parametrize("objective", ["pythonrobotics", "fox1997", "ros"])
+def test_stop_check_stops_before_a_wall_a_short_horizon_cannot_see(objective, shape):
+    assert _drive_at_wall_stop(False, objective, shape) <= 0.0  # classic: sees 1 m, too late
+    assert _drive_at_wall_stop(True, objective, shape) > 0.0
+
+
+def _stopping_clearance(robot, pose, v, w, dt, accel, yaw_accel, pts):
+    """Brute force: the footprint's least clearance over one step of (v, w) and then braking
+    both at the limits until the robot stands (turn in place, then drive, each step), sampled
+    densely; written apart from DWA's kernels."""
+    import groundnav as gn
+
+    p, best = gn.Pose(*pose), np.inf
+    for _ in range(400):
+        if shape_is_circle(robot):
+            a = p.as_array()
+            q = robot.step(p, gn.Twist(v, w), dt)
+            seg = np.linspace(a[:2], q.as_array()[:2], 200)
+            best = min(best, float(np.hypot(*(pts[None] - seg[:, None]).transpose(2, 0, 1))
+                                   .min()) - robot.radius)
+        else:
+            best = min(best, _dense_step_clearance(robot, p.as_array(), v, w, dt, pts, n=200))
+            q = robot.step(p, gn.Twist(v, w), dt)
+        p = q
+        if v == 0.0 and w == 0.0:
+            break
+        v = max(v - accel * dt, 0.0) if v > 0 else min(v + accel * dt, 0.0)
+        w = max(w - yaw_accel * dt, 0.0) if w > 0 else min(w + yaw_accel * dt, 0.0)
+    return best
+
+
+def shape_is_circle(robot) -> bool:
+    return robot.shape == "circle"
+
+
+@pytest.mark.parametrize("shape", ["circle", "rectangle"])
+@pytest.mark.parametrize("seed", range(4))
+def test_stop_clearance_never_exceeds_the_swept_clearance_of_stopping(shape, seed):
+    import groundnav as gn
+
+    rng = np.random.default_rng(seed)
+    cfg = gn.DWAConfig(robot_type=shape, robot_radius=0.3, robot_length=0.6, robot_width=0.4,
+                       max_speed=1.0, min_speed=-0.5, max_accel=0.5, max_yaw_rate=1.5,
+                       max_delta_yaw_rate=2.0, dt=0.1, stop_check=True)
+    planner = gn.DWAPlanner(cfg)
+    pose = np.array([0.0, 0.0, rng.uniform(-np.pi, np.pi)])
+    samples = np.column_stack([rng.uniform(-0.5, 1.0, 30), rng.uniform(-1.5, 1.5, 30)])
+    ang = rng.uniform(0, 2 * np.pi, 80)
+    pts = np.column_stack(np.array([np.cos(ang), np.sin(ang)]) * rng.uniform(0.45, 1.2, 80))
+    obs = gn.control.as_obstacles(pts)
+    from groundnav.control.window import rollout
+    traj = rollout(pose, samples, 0.1, 5)
+    bound = planner._stop_clearance(obs, pose, traj, samples)
+    assert np.isfinite(bound).all()  # obstacles this near are never skipped
+    for (v, w), b in zip(samples, bound, strict=True):
+        truth = _stopping_clearance(cfg.robot_model, pose, v, w, 0.1, 0.5, 2.0, pts)
+        assert b <= max(truth, 0.0) + 1e-9
+
+
+def test_stop_check_refuses_a_turn_in_place_it_cannot_stop_before_a_corner_hits():
+    # a 0.6 x 0.4 rectangle turning clockwise at 0.3 rad/s; braking at 0.7 rad/s^2 turns it
+    # 0.3^2 / (2 * 0.7) + 0.03 = 0.094 rad more. A point just outside the corner's arc that far
+    # on: the classic check (turns sampled at the poses) admits keeping on, stop_check not
+    import groundnav as gn
+
+    kw = dict(robot_type="rectangle", robot_length=0.6, robot_width=0.4, max_speed=0.5,
+              min_speed=0.0, max_accel=0.2, max_yaw_rate=0.7, max_delta_yaw_rate=0.7,
+              dt=0.1, predict_time=0.2, v_resolution=0.02, yaw_rate_resolution=0.01,
+              objective="pythonrobotics")
+    corner = math.hypot(0.3, 0.2)
+    ang = math.atan2(-0.2, 0.3) - 0.07  # 0.07 rad on along the clockwise turn
+    pt = np.array([[corner * math.cos(ang), corner * math.sin(ang)]]) * 0.999
+    twist = Twist(0.0, -0.3)
+    classic = gn.DWAPlanner(gn.DWAConfig(**kw))
+    safe = gn.DWAPlanner(gn.DWAConfig(stop_check=True, **kw))
+    _, ev = classic.command(Pose(0, 0, 0), twist, (0.0, -3.0), pt)
+    _, ev_safe = safe.command(Pose(0, 0, 0), twist, (0.0, -3.0), pt)
+    keep = np.flatnonzero(np.isclose(ev.samples[:, 1], -0.3) & np.isclose(ev.samples[:, 0], 0.0))
+    assert keep.size and ev.admissible[keep].all()
+    assert not ev_safe.admissible[keep].any()
+    truth = _stopping_clearance(safe.robot, np.zeros(3), 0.0, -0.3, 0.1, 0.2, 0.7, pt)
+    assert truth < 0  # the refused motion does hit the point

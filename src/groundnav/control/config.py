@@ -112,6 +112,13 @@ class WindowSettings:
         its arc at ``max_accel`` / ``max_delta_yaw_rate`` until it stands, and that tail must
         keep clear too (Fox et al.'s admissible velocities, for any objective). Makes a short
         ``predict_time`` safe at speed; off by default (the classic DWA checks the horizon).
+    stop_check : bool
+        Also require that the robot can stop from where the sample's first step leaves it:
+        that step followed by braking at ``max_accel`` / ``max_delta_yaw_rate`` until it stands
+        must keep clear. Then the strongest deceleration, which the planner commands when
+        nothing is admissible, continues a stop already checked, so running out of admissible
+        trajectories ends in a standstill rather than a collision (the robot never enters a
+        state from which every motion collides). Off by default (the classic DWA).
 
     Raises
     ------
@@ -137,10 +144,12 @@ class WindowSettings:
     safety_margin: float = 0.0
     goal_radius: float = 0.0
     brake_check: bool = False
+    stop_check: bool = False
 
     def __post_init__(self) -> None:
-        if not isinstance(self.brake_check, bool):
-            raise ConfigError(f"brake_check must be true or false, got {self.brake_check!r}")
+        for name in ("brake_check", "stop_check"):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError(f"{name} must be true or false, got {getattr(self, name)!r}")
         _validate(self, ("v_resolution", "yaw_rate_resolution", "dt", "predict_time",
                          "obstacle_range"), ("safety_margin", "goal_radius"))
         if self.predict_time < self.dt:

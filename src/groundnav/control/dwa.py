@@ -130,6 +130,8 @@ def _add_weighted(cost, score, weight):  # pragma: no cover - compiled
 
 #: Headings (and drive points) at which a rectangle's next step is checked.
 FIRST_STEP_SUBSTEPS = 8
+#: Headings at which each turn of a rectangle's braking to a stop is checked (``stop_check``).
+STOP_TURN_SUBSTEPS = 4
 
 
 def chord_shortfall(speeds: np.ndarray, dt: float, robot: RobotModel) -> np.ndarray | float:
@@ -393,6 +395,10 @@ class DWAPlanner:
             min_clear = np.minimum(min_clear, self._first_step_clearance(obs, state, samples))
         min_clear = min_clear - chord_shortfall(samples[:, 0], win.dt, self.robot)
         min_clear = self._leaving_clearance(obs, state, traj, samples, min_clear)
+        stop_clear = None
+        if win.stop_check:
+            stop_clear = self._stop_clearance(obs, state, traj, samples)
+            min_clear = np.minimum(min_clear, stop_clear)
         static_clear = min_clear
         if moving is not None and len(moving):
             min_clear = np.minimum(min_clear, self._predicted(moving, state, traj, steps))
@@ -434,7 +440,10 @@ class DWAPlanner:
             )
         else:
             stopped = True
-            chosen = self._safest_stop(samples, min_clear)
+            safest = min_clear
+            if stop_clear is not None and np.isfinite(stop_clear).any():
+                safest = stop_clear  # the stop itself, not the held arc, is what must keep clear
+            chosen = self._safest_stop(samples, safest)
             reason = (
                 "no admissible trajectory: commanding the strongest deceleration "
                 f"(v={samples[chosen, 0]:.3g} m/s, omega={samples[chosen, 1]:.3g} rad/s) with "
@@ -523,6 +532,45 @@ class DWAPlanner:
         if steps is not None:
             tail_clear = np.where(steps < traj.shape[1], np.inf, tail_clear)
         return np.minimum(min_clear, tail_clear)
+    def _stop_clearance(self, obs: Any, state: np.ndarray, traj: np.ndarray,
+                        samples: np.ndarray) -> np.ndarray:
+        """(K,) clearance of stopping from each sample: its first step (as checked in
+        ``min_clear``) and then braking to a standstill (``WindowSettings.stop_check``).
+
+        Skipped (all ``inf``) when no footprint point can come within the
+        current clearance: braking from at most the fastest sample travels v^2 / (2 max_accel)
+        plus a step, and turns the footprint by at most w^2 / (2 max_delta_yaw_rate) plus a
+        step, which moves no point farther than that distance plus the circumradius times the
+        angle.
+        """
+        lim, dt = self.robot.limits, self.config.window.dt
+        v = float(np.abs(samples[:, 0]).max(initial=0.0))
+        w = float(np.abs(samples[:, 1]).max(initial=0.0))
+        travel = v * dt + v * v / (2.0 * lim.max_accel)
+        turn = w * dt + w * w / (2.0 * lim.max_delta_yaw_rate)
+        here = float(trajectory_clearance(obs, state[None, None, :3], self.robot,
+                                          self.config.window.obstacle_range)[0])
+        if here - travel - self.robot.footprint_radius * turn > self.config.window.safety_margin:
+            return np.full(len(samples), np.inf)
+        rect = self.robot.shape == "rectangle"
+        m = STOP_TURN_SUBSTEPS if rect else 0
+        tail = braking_tail(traj[:, :1], samples, dt, lim.max_accel, lim.max_delta_yaw_rate, m)
+        tail_clear = trajectory_clearance(obs, tail, self.robot, self.config.window.obstacle_range)
+        if rect:  # no corner moves farther than this from the nearest sampled heading
+            sweep = np.abs(samples[:, 1]) * dt / (4 * m)
+            tail_clear = tail_clear - 2.0 * self.robot.footprint_radius * np.sin(sweep)
+        else:
+            tail_clear = tail_clear - chord_shortfall(samples[:, 0], dt, self.robot)
+        # the first step: its chord from here (both ends) for a disc, densely for a rectangle
+        first_clear = np.minimum(here, trajectory_clearance(
+            obs, traj[:, :1], self.robot, self.config.window.obstacle_range))
+        if rect:
+            first_clear = np.minimum(first_clear,
+                                     self._first_step_clearance(obs, state, samples))
+        else:
+            first_clear = first_clear - chord_shortfall(samples[:, 0], dt, self.robot)
+        return np.minimum(tail_clear, first_clear)
+
     def _predicted(self, moving: MovingObstacles, state: np.ndarray, traj: np.ndarray,
                    steps: np.ndarray | None) -> np.ndarray:
         """(K,) clearance of the rollouts against the moving discs (see ``command``)."""

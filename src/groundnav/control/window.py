@@ -182,9 +182,10 @@ def arrival_steps(trajectories: np.ndarray, goal: np.ndarray, radius: float) -> 
 
 
 @njit(cache=True)
-def _braking_tail(ends, samples, dt, accel, yaw_accel, steps):  # pragma: no cover - compiled
+def _braking_tail(ends, samples, dt, accel, yaw_accel, steps, turns):  # pragma: no cover
     k = ends.shape[0]
-    out = np.empty((k, steps, 3))
+    per = turns + 1
+    out = np.empty((k, steps * per, 3))
     dv, dw = accel * dt, yaw_accel * dt
     for i in range(k):
         x, y, yaw = ends[i, 0], ends[i, 1], ends[i, 2]
@@ -192,18 +193,26 @@ def _braking_tail(ends, samples, dt, accel, yaw_accel, steps):  # pragma: no cov
         for t in range(steps):
             v = max(v - dv, 0.0) if v > 0.0 else min(v + dv, 0.0)
             w = max(w - dw, 0.0) if w > 0.0 else min(w + dw, 0.0)
+            for j in range(turns):  # headings of the turn in place, before the drive
+                out[i, t * per + j, 0], out[i, t * per + j, 1] = x, y
+                out[i, t * per + j, 2] = yaw + w * dt * (j + 1) / turns
             yaw += w * dt
             x += v * dt * math.cos(yaw)
             y += v * dt * math.sin(yaw)
-            out[i, t, 0], out[i, t, 1], out[i, t, 2] = x, y, yaw
+            q = t * per + turns
+            out[i, q, 0], out[i, q, 1], out[i, q, 2] = x, y, yaw
     return out
 
 
 def braking_tail(trajectories: np.ndarray, samples: np.ndarray, dt: float, max_accel: float,
-                 max_yaw_accel: float) -> np.ndarray:
-    """(K, S, 3) poses of braking to a stop after each rollout's last pose: speed and yaw rate
-    fall by ``max_accel * dt`` and ``max_yaw_accel * dt`` per step (the ``robot.py`` model:
-    turn, then drive), S steps being enough for the fastest sample to stand still.
+                 max_yaw_accel: float, turns: int = 0) -> np.ndarray:
+    """(K, S (turns + 1), 3) poses of braking to a stop after each rollout's last pose: speed
+    and yaw rate fall by ``max_accel * dt`` and ``max_yaw_accel * dt`` per step (the
+    ``robot.py`` model: turn, then drive), S steps being enough for the fastest sample to
+    stand still. With ``turns > 0`` each step's turn in place is also sampled at ``turns``
+    headings (at the step's start position, the last being the turned heading) before the
+    step's end pose, so a rectangle's corners sweeping during the turn are seen and the drive
+    is bracketed by two sampled poses.
 
     Examples
     --------
@@ -211,10 +220,13 @@ def braking_tail(trajectories: np.ndarray, samples: np.ndarray, dt: float, max_a
     >>> tail = braking_tail(traj, np.array([[1.0, 0.0]]), 0.1, 2.0, 1.0)
     >>> tail.shape, round(float(tail[0, -1, 0]), 3)  # 0.08 + 0.06 + 0.04 + 0.02 + 0
     ((1, 5, 3), 0.2)
+    >>> braking_tail(traj, np.array([[0.0, 1.0]]), 0.1, 2.0, 5.0, turns=1)[0, :2, 2].round(3)
+    array([0.05, 0.05])
     """
     s = kernel_array(samples).reshape(-1, 2)
     ends = kernel_array(np.asarray(trajectories)[:, -1, :])
     t_stop = max(float(np.abs(s[:, 0]).max(initial=0.0)) / max_accel,
                  float(np.abs(s[:, 1]).max(initial=0.0)) / max_yaw_accel)
     steps = max(1, min(int(math.ceil(t_stop / dt - 1e-9)), 10_000))
-    return _braking_tail(ends, s, float(dt), float(max_accel), float(max_yaw_accel), steps)
+    return _braking_tail(ends, s, float(dt), float(max_accel), float(max_yaw_accel), steps,
+                         int(turns))

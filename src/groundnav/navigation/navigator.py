@@ -93,6 +93,9 @@ STOPPED_YAW_RATE = 0.05
 #: A recovery motion of a robot inside its safety margin may come this much (m) closer to an
 #: obstacle than it is now (rounding of the swept-pose clearance), and no more.
 ESCAPE_TOLERANCE = 1e-6
+#: Spacing (m) of the poses at which a recovery motion and its braking are checked; the bound
+#: between them (:func:`_between_bound`) costs at most half of it.
+STOP_CHECK_SPACING = 0.005
 
 
 class _Finished(Exception):
@@ -727,8 +730,10 @@ class _Run:
         """
         world, robot, dt = self.parts.world, self.robot, self.dt
         p, tw, poses, ends = self.pose, cmd, [], []
+        fine = STOP_CHECK_SPACING
         for _ in range(200):
-            poses.append(world.motion_poses(p, tw, dt, robot))
+            poses.append(world.motion_poses(p, tw, dt, robot, fine,
+                                            fine / robot.footprint_radius))
             p = robot.step(p, tw, dt)
             ends.append(p.as_array())
             if tw.v == 0.0 and tw.omega == 0.0:
@@ -737,7 +742,7 @@ class _Run:
         margin = self.parts.safety_margin
         sampled = np.vstack(poses)
         swept = self.local_obs.clearance(sampled, robot)
-        clear = float(swept.min())
+        clear = min(float(swept.min()), _between_bound(sampled, swept, robot.footprint_radius))
         if not clear > margin and _escapes(sampled, swept, robot.footprint_radius):
             clear = math.inf  # inside the margin already, and never closer than now
         if self.movers is not None and len(self.moving):
@@ -918,6 +923,19 @@ class _Run:
         return int(forget.size)
 
 
+def _between_bound(poses: np.ndarray, clear: np.ndarray, radius: float) -> float:
+    """Lower bound (m) on the clearance between consecutive sampled poses (M, 3) whose
+    clearances are ``clear`` (M,): clearance is 1-Lipschitz in how far any footprint point
+    moves, at most the translation plus ``radius`` (the circumradius) times the turn, so
+    between two samples it is at least the mean of the two ends less half of that. A corner of
+    a rectangle turning in place can dip between two clear headings; this catches it."""
+    if len(clear) < 2:
+        return math.inf
+    step = np.diff(poses, axis=0)
+    moved = np.hypot(step[:, 0], step[:, 1]) + radius * np.abs(wrap_angle(step[:, 2]))
+    return float((0.5 * (clear[:-1] + clear[1:] - moved)).min())
+
+
 def _escapes(poses: np.ndarray, clear: np.ndarray, radius: float) -> bool:
     """Whether a motion sampled at ``poses`` (M, 3) with footprint clearances ``clear`` (M,)
     never comes closer to an obstacle than its first pose, and never touches one in between.
@@ -928,10 +946,8 @@ def _escapes(poses: np.ndarray, clear: np.ndarray, radius: float) -> bool:
     """
     if len(clear) < 2:
         return bool(clear.size and clear[0] > 0.0)
-    step = np.diff(poses, axis=0)
-    moved = np.hypot(step[:, 0], step[:, 1]) + radius * np.abs(wrap_angle(step[:, 2]))
-    between = 0.5 * (clear[:-1] + clear[1:] - moved)
-    return bool(clear.min() >= clear[0] - ESCAPE_TOLERANCE and between.min() > 0.0)
+    return bool(clear.min() >= clear[0] - ESCAPE_TOLERANCE
+                and _between_bound(poses, clear, radius) > 0.0)
 
 
 def _path_blocked(inflated: OccupancyGrid, pts: np.ndarray) -> bool:

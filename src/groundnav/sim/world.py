@@ -370,17 +370,20 @@ class World:
         return bool(self.clearance(pose.as_array(), robot)[0] <= 0.0)
 
     # ------------------------------------------------------------------ motion
-    def motion_poses(self, pose: Pose, twist: Twist, dt: float, robot: RobotModel) -> np.ndarray:
+    def motion_poses(self, pose: Pose, twist: Twist, dt: float, robot: RobotModel,
+                     spacing: float | None = None, max_turn: float = 0.25) -> np.ndarray:
         """Poses sampled along one ``robot.step``: the turn in place, then the straight drive
-        (the Euler model of ``robot.py``), spaced <= footprint_radius / 4 and, for a rectangle,
-        yaw steps <= 1/4 rad. For callers that want poses (the navigator's braking check);
-        :meth:`motion_clearance` does not sample."""
+        (the Euler model of ``robot.py``), spaced <= ``spacing`` m (default footprint_radius /
+        4) and, for a rectangle, yaw steps <= ``max_turn`` rad. For callers that want poses
+        (the navigator's braking check); :meth:`motion_clearance` does not sample."""
         dt = require_positive("dt", dt)
         end = robot.step(pose, twist, dt)
-        spacing = robot.footprint_radius / 4.0
+        spacing = robot.footprint_radius / 4.0 if spacing is None else require_positive(
+            "spacing", spacing)
+        max_turn = require_positive("max_turn", max_turn)
         parts = []
         if robot.shape == "rectangle":
-            n_turn = max(1, math.ceil(abs(end.yaw - pose.yaw) / 0.25))
+            n_turn = max(1, math.ceil(abs(end.yaw - pose.yaw) / max_turn))
             yaws = np.linspace(pose.yaw, end.yaw, n_turn + 1)
             parts.append(np.column_stack([np.full_like(yaws, pose.x), np.full_like(yaws, pose.y),
                                           yaws]))
