@@ -397,7 +397,7 @@ class DWAPlanner:
         min_clear = self._leaving_clearance(obs, state, traj, samples, min_clear)
         stop_clear = None
         if win.stop_check:
-            stop_clear = self._stop_clearance(obs, state, traj, samples)
+            stop_clear = self._stop_clearance(obs, state, traj, samples, steps)
             min_clear = np.minimum(min_clear, stop_clear)
         static_clear = min_clear
         if moving is not None and len(moving):
@@ -533,9 +533,11 @@ class DWAPlanner:
             tail_clear = np.where(steps < traj.shape[1], np.inf, tail_clear)
         return np.minimum(min_clear, tail_clear)
     def _stop_clearance(self, obs: Any, state: np.ndarray, traj: np.ndarray,
-                        samples: np.ndarray) -> np.ndarray:
+                        samples: np.ndarray, steps: np.ndarray | None = None) -> np.ndarray:
         """(K,) clearance of stopping from each sample: its first step (as checked in
         ``min_clear``) and then braking to a standstill (``WindowSettings.stop_check``).
+        A rollout that arrives at the final goal (``steps``, as for ``brake_check``) needs no
+        stop: the run ends there, and its clear arc up to the arrival is the way out.
 
         Skipped (all ``inf``) when no footprint point can come within the
         current clearance: braking from at most the fastest sample travels v^2 / (2 max_accel)
@@ -561,6 +563,8 @@ class DWAPlanner:
             tail_clear = tail_clear - 2.0 * self.robot.footprint_radius * np.sin(sweep)
         else:
             tail_clear = tail_clear - chord_shortfall(samples[:, 0], dt, self.robot)
+        if steps is not None:
+            tail_clear = np.where(steps < traj.shape[1], np.inf, tail_clear)
         # the first step: its chord from here (both ends) for a disc, densely for a rectangle
         first_clear = np.minimum(here, trajectory_clearance(
             obs, traj[:, :1], self.robot, self.config.window.obstacle_range))

@@ -67,6 +67,7 @@ from groundnav.navigation.recovery import (
     CirclingDetector,
     FaceSubgoal,
     OscillationDetector,
+    StandstillDetector,
     Override,
     ProgressChecker,
     RecoveryLadder,
@@ -93,6 +94,10 @@ STOPPED_YAW_RATE = 0.05
 #: A recovery motion of a robot inside its safety margin may come this much (m) closer to an
 #: obstacle than it is now (rounding of the swept-pose clearance), and no more.
 ESCAPE_TOLERANCE = 1e-6
+#: A robot that has stood still (:class:`~groundnav.navigation.recovery.StandstillDetector`)
+#: this close (m) to an obstacle it knows is pinned there: it braked against it and its
+#: objective scores standing best, so recovery starts at once instead of after ``stuck_time``.
+PINNED_CLEARANCE = 0.05
 #: Spacing (m) of the poses at which a recovery motion and its braking are checked; the bound
 #: between them (:func:`_between_bound`) costs at most half of it.
 STOP_CHECK_SPACING = 0.005
@@ -284,6 +289,7 @@ class _Run:
         self.ladder = RecoveryLadder(parts.behaviours)
         self.progress = ProgressChecker(self.nav.stuck_distance, self.nav.stuck_time)
         self.oscillation = OscillationDetector()
+        self.standstill = StandstillDetector()
         self.circling = CirclingDetector(self.nav.stuck_distance)
         self.rec = TraceRecorder(self._trace_header(), record_samples)
         self.rec.trace.scan_geometry = scan
@@ -813,28 +819,40 @@ class _Run:
         no_progress = self.progress.stuck(self.xy, tn)
         if self.progress.progressed:
             self.ladder.reset()
+        standing = self.standstill.update(tn, cmd.v, cmd.omega)
         circling = self.circling.update(self.xy, self.pose.yaw, self.mgr.current(), self.goal)
         if circling and nav.recovery and not (no_progress or osc):
             self._break_orbit(tn)
             return
-        if not (no_progress or osc):
+        only_standing = (standing and nav.recovery and not (no_progress or osc)
+                         and self._pinned())
+        why = (" (standing still)" if only_standing
+               else " (oscillation)" if osc else " (no progress)")
+        if not (no_progress or osc or only_standing):
             return
         stalled = f"no progress of {nav.stuck_distance:g} m in {nav.stuck_time:g} s"
         if not nav.recovery:
             raise _Finished(Outcome.STUCK, f"{stalled} (recovery disabled)")
         behaviour = self.ladder.next(self)
+        if behaviour is None and only_standing:
+            return  # every recovery tried: the progress check decides when the run is stuck
         if behaviour is None:
             raise _Finished(Outcome.STUCK, f"{stalled} after every recovery "
                                            f"({', '.join(self.ladder.names_for(self))})"
                             + (" (oscillating)" if osc else ""))
         self.rec.recoveries += 1
-        self.rec.event(tn, "recovery",
-                       behaviour.name + (" (oscillation)" if osc else " (no progress)"))
+        self.rec.event(tn, "recovery", behaviour.name + why)
         self.t = tn  # behaviours act at the end of this step
         self.override = behaviour.start(self)
         self.progress.reset(self.xy, tn)
         self.oscillation.reset()
+        self.standstill.reset()
         self.circling.reset()  # a turn in place is not an orbit
+
+    def _pinned(self) -> bool:
+        """Whether the robot stands within :data:`PINNED_CLEARANCE` of an obstacle it knows."""
+        here = self.local_obs.clearance(self.pose.as_array()[None, :], self.robot)
+        return bool(float(np.min(here)) < PINNED_CLEARANCE)
 
     def _break_orbit(self, tn: float) -> None:
         """The robot looped round without nearing its sub-goal: turn to face it (outside the

@@ -85,6 +85,42 @@ class ProgressChecker:
 
 
 @dataclass
+class StandstillDetector:
+    """Standing still when every command of the last ``period`` s had |v| <= ``speed`` and
+    |omega| <= ``yaw_rate``: the controller itself has given up (a robot that braked against
+    an obstacle it must back away from, whose objective scores standing best), so recovery
+    need not wait for the ``stuck_time`` progress check.
+
+    Examples
+    --------
+    >>> sd = StandstillDetector(period=1.0)
+    >>> [sd.update(0.1 * k, 0.0, 0.0) for k in range(12)][9:]
+    [False, True, True]
+    >>> sd.update(1.2, 0.3, 0.0), sd.update(1.3, 0.0, 0.0)
+    (False, False)
+    """
+
+    period: float = 2.0
+    speed: float = 0.01
+    yaw_rate: float = 0.05
+    _since: float | None = None
+
+    def reset(self) -> None:
+        """Forget when the robot stopped."""
+        self._since = None
+
+    def update(self, t: float, v: float, omega: float) -> bool:
+        """Record the command of sim time ``t`` (s) and say whether the robot has stood still
+        for ``period`` s."""
+        if abs(v) > self.speed or abs(omega) > self.yaw_rate:
+            self._since = None
+            return False
+        if self._since is None:
+            self._since = t
+        return t - self._since >= self.period - 1e-9
+
+
+@dataclass
 class OscillationDetector:
     """Oscillating when the commanded yaw rate (or speed) flips sign ``flips`` times in ``window`` s
     while the robot stays within ``radius`` m.
