@@ -70,3 +70,75 @@ def test_escapes_counts_the_corner_sweep_of_a_turn(turn: float) -> None:
     # that is only safe when 0.02 > 0.32 * turn
     poses = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, turn]])
     assert _escapes(poses, np.array([0.01, 0.01]), 0.32) == (0.02 > 0.32 * turn)
+
+
+def _corner_run(theta: float, inside: float):
+    """A 0.5 x 0.4 rectangle at the origin facing +x, one point just inside the arc its front
+    left corner sweeps when it turns left by ``theta`` rad, at the middle of that arc; the
+    robot brakes a turn within one 0.1 s step (max_delta_yaw_rate 10 * turn rate)."""
+    corner = math.hypot(0.25, 0.2)
+    ang = math.atan2(0.2, 0.25) + theta / 2
+    pt = [corner * (1 - inside) * math.cos(ang), corner * (1 - inside) * math.sin(ang)]
+    w_deg = math.degrees(theta / 0.1)
+    data = {
+        "name": "corner",
+        "map": {"obstacles": [pt]},
+        "start": [0.0, 0.0, 0.0],
+        "goal": [3.0, 0.0],
+        "robot": {"shape": "rectangle", "length": 0.5, "width": 0.4, "radius": 0.2,
+                  "max_speed": 1.0, "min_speed": -0.3, "max_yaw_rate_deg": w_deg,
+                  "max_accel": 1.0, "max_delta_yaw_rate_deg": 10 * w_deg},
+        "global_planner": {"type": "none"},
+        "local_planner": {"type": "dwa", "objective": "ros"},
+        "navigation": {"follow_global": False, "max_time": 5.0},
+    }
+    stepper = Navigator(validate_dict(data, source="corner")).stepper()
+    assert stepper.begin() is None
+    return stepper._run, np.array([pt])
+
+
+def _box_clearance(pose, pts, hl=0.25, hw=0.2):
+    """Hand geometry: distance from points to a hl x hw half-size box at ``pose`` (negative
+    inside)."""
+    x, y, yaw = pose
+    c, s = math.cos(yaw), math.sin(yaw)
+    dx, dy = pts[:, 0] - x, pts[:, 1] - y
+    lx, ly = np.abs(c * dx + s * dy) - hl, np.abs(-s * dx + c * dy) - hw
+    out = np.hypot(np.maximum(lx, 0), np.maximum(ly, 0))
+    return np.where((lx > 0) | (ly > 0), out, np.maximum(lx, ly))
+
+
+def test_a_turn_whose_corner_dips_into_a_point_between_its_ends_is_refused() -> None:
+    theta = 0.03  # one 0.1 s step at 0.3 rad/s, then braked at once
+    run, pt = _corner_run(theta, inside=1e-4)
+    # both end poses are clear (the point lies beyond the corner's start and end) ...
+    assert _box_clearance((0, 0, 0), pt)[0] > 0 and _box_clearance((0, 0, theta), pt)[0] > 0
+    # ... but mid-turn the corner passes inside it
+    mid = min(_box_clearance((0, 0, a), pt)[0] for a in np.linspace(0, theta, 301))
+    assert mid < 0
+    assert not run._can_stop_safely(Twist(0.0, theta / 0.1))
+    run_far, _ = _corner_run(theta, inside=-0.05)  # 1.6 cm outside the arc: a clear turn
+    assert run_far._can_stop_safely(Twist(0.0, theta / 0.1))
+
+
+def test_a_robot_pinned_against_a_wall_starts_recovery_when_it_stands_still() -> None:
+    # a 0.8 x 0.5 rectangle 1 cm short of a dead end's wall, goal behind it: DWA stands still,
+    # and the ladder starts after StandstillDetector.period (2 s), not after stuck_time (10 s)
+    from groundnav.navigation.recovery import StandstillDetector
+
+    import groundnav as gn
+
+    xs = np.arange(-3.0, 0.81, 0.05)
+    walls = ([[x, 0.32] for x in xs] + [[x, -0.32] for x in xs]
+             + [[0.8, y] for y in np.arange(-0.3, 0.31, 0.05)])
+    data = {"name": "pinned", "map": {"obstacles": walls, "resolution": 0.05},
+            "start": [0.39, 0.0, 0.0], "goal": [3.0, 0.0],
+            "robot": {"shape": "rectangle", "length": 0.8, "width": 0.5, "radius": 0.25},
+            "global_planner": {"type": "none"},
+            "local_planner": {"type": "dwa", "objective": "pythonrobotics"},
+            "navigation": {"follow_global": False, "max_time": 4.0}}
+    trace = gn.run(validate_dict(data, source="pinned"))
+    first = next(e for e in trace.events if e.kind == "recovery")
+    assert first.message.endswith("(standing still)")
+    assert StandstillDetector().period <= first.time <= StandstillDetector().period + 0.3
+    assert _box_clearance(tuple(trace.poses[0]), np.array(walls), 0.4, 0.25).min() < 0.05
