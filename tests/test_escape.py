@@ -124,9 +124,8 @@ def test_a_turn_whose_corner_dips_into_a_point_between_its_ends_is_refused() -> 
 def test_a_robot_pinned_against_a_wall_starts_recovery_when_it_stands_still() -> None:
     # a 0.8 x 0.5 rectangle 1 cm short of a dead end's wall, goal behind it: DWA stands still,
     # and the ladder starts after StandstillDetector.period (2 s), not after stuck_time (10 s)
-    from groundnav.navigation.recovery import StandstillDetector
-
     import groundnav as gn
+    from groundnav.navigation.recovery import StandstillDetector
 
     xs = np.arange(-3.0, 0.81, 0.05)
     walls = ([[x, 0.32] for x in xs] + [[x, -0.32] for x in xs]
