@@ -32,7 +32,7 @@ CLASSIC = {
     "robot_length": 1.2, "robot_width": 0.5, "v_resolution": 0.01,
     "yaw_rate_resolution": math.radians(0.1), "dt": 0.1, "predict_time": 3.0,
     "obstacle_range": 5.0, "safety_margin": 0.0, "goal_radius": 0.0, "brake_check": False,
-    "to_goal_cost_gain": 0.15,
+    "stop_check": False, "to_goal_cost_gain": 0.15,
     "speed_cost_gain": 1.0, "obstacle_cost_gain": 1.0, "stuck_speed": 0.001,
     "heading_gain": 0.15, "distance_gain": 0.2, "velocity_gain": 1.0, "distance_cap": 3.0,
     "brake_decel": None, "brake_yaw_decel": None, "path_distance_bias": 32.0,

@@ -67,10 +67,10 @@ from groundnav.navigation.recovery import (
     CirclingDetector,
     FaceSubgoal,
     OscillationDetector,
-    StandstillDetector,
     Override,
     ProgressChecker,
     RecoveryLadder,
+    StandstillDetector,
     override_command,
 )
 from groundnav.navigation.replanning import (
