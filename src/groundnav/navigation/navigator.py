@@ -70,6 +70,7 @@ from groundnav.navigation.recovery import (
     Override,
     ProgressChecker,
     RecoveryLadder,
+    StandstillDetector,
     override_command,
 )
 from groundnav.navigation.replanning import (
@@ -93,6 +94,13 @@ STOPPED_YAW_RATE = 0.05
 #: A recovery motion of a robot inside its safety margin may come this much (m) closer to an
 #: obstacle than it is now (rounding of the swept-pose clearance), and no more.
 ESCAPE_TOLERANCE = 1e-6
+#: A robot that has stood still (:class:`~groundnav.navigation.recovery.StandstillDetector`)
+#: this close (m) to an obstacle it knows is pinned there: it braked against it and its
+#: objective scores standing best, so recovery starts at once instead of after ``stuck_time``.
+PINNED_CLEARANCE = 0.05
+#: Spacing (m) of the poses at which a recovery motion and its braking are checked; the bound
+#: between them (:func:`_between_bound`) costs at most half of it.
+STOP_CHECK_SPACING = 0.005
 
 
 class _Finished(Exception):
@@ -281,6 +289,7 @@ class _Run:
         self.ladder = RecoveryLadder(parts.behaviours)
         self.progress = ProgressChecker(self.nav.stuck_distance, self.nav.stuck_time)
         self.oscillation = OscillationDetector()
+        self.standstill = StandstillDetector()
         self.circling = CirclingDetector(self.nav.stuck_distance)
         self.rec = TraceRecorder(self._trace_header(), record_samples)
         self.rec.trace.scan_geometry = scan
@@ -727,8 +736,10 @@ class _Run:
         """
         world, robot, dt = self.parts.world, self.robot, self.dt
         p, tw, poses, ends = self.pose, cmd, [], []
+        fine = STOP_CHECK_SPACING
         for _ in range(200):
-            poses.append(world.motion_poses(p, tw, dt, robot))
+            poses.append(world.motion_poses(p, tw, dt, robot, fine,
+                                            fine / robot.footprint_radius))
             p = robot.step(p, tw, dt)
             ends.append(p.as_array())
             if tw.v == 0.0 and tw.omega == 0.0:
@@ -737,7 +748,7 @@ class _Run:
         margin = self.parts.safety_margin
         sampled = np.vstack(poses)
         swept = self.local_obs.clearance(sampled, robot)
-        clear = float(swept.min())
+        clear = min(float(swept.min()), _between_bound(sampled, swept, robot.footprint_radius))
         if not clear > margin and _escapes(sampled, swept, robot.footprint_radius):
             clear = math.inf  # inside the margin already, and never closer than now
         if self.movers is not None and len(self.moving):
@@ -808,28 +819,40 @@ class _Run:
         no_progress = self.progress.stuck(self.xy, tn)
         if self.progress.progressed:
             self.ladder.reset()
+        standing = self.standstill.update(tn, cmd.v, cmd.omega)
         circling = self.circling.update(self.xy, self.pose.yaw, self.mgr.current(), self.goal)
         if circling and nav.recovery and not (no_progress or osc):
             self._break_orbit(tn)
             return
-        if not (no_progress or osc):
+        only_standing = (standing and nav.recovery and not (no_progress or osc)
+                         and self._pinned())
+        why = (" (standing still)" if only_standing
+               else " (oscillation)" if osc else " (no progress)")
+        if not (no_progress or osc or only_standing):
             return
         stalled = f"no progress of {nav.stuck_distance:g} m in {nav.stuck_time:g} s"
         if not nav.recovery:
             raise _Finished(Outcome.STUCK, f"{stalled} (recovery disabled)")
         behaviour = self.ladder.next(self)
+        if behaviour is None and only_standing:
+            return  # every recovery tried: the progress check decides when the run is stuck
         if behaviour is None:
             raise _Finished(Outcome.STUCK, f"{stalled} after every recovery "
                                            f"({', '.join(self.ladder.names_for(self))})"
                             + (" (oscillating)" if osc else ""))
         self.rec.recoveries += 1
-        self.rec.event(tn, "recovery",
-                       behaviour.name + (" (oscillation)" if osc else " (no progress)"))
+        self.rec.event(tn, "recovery", behaviour.name + why)
         self.t = tn  # behaviours act at the end of this step
         self.override = behaviour.start(self)
         self.progress.reset(self.xy, tn)
         self.oscillation.reset()
+        self.standstill.reset()
         self.circling.reset()  # a turn in place is not an orbit
+
+    def _pinned(self) -> bool:
+        """Whether the robot stands within :data:`PINNED_CLEARANCE` of an obstacle it knows."""
+        here = self.local_obs.clearance(self.pose.as_array()[None, :], self.robot)
+        return bool(float(np.min(here)) < PINNED_CLEARANCE)
 
     def _break_orbit(self, tn: float) -> None:
         """The robot looped round without nearing its sub-goal: turn to face it (outside the
@@ -918,6 +941,19 @@ class _Run:
         return int(forget.size)
 
 
+def _between_bound(poses: np.ndarray, clear: np.ndarray, radius: float) -> float:
+    """Lower bound (m) on the clearance between consecutive sampled poses (M, 3) whose
+    clearances are ``clear`` (M,): clearance is 1-Lipschitz in how far any footprint point
+    moves, at most the translation plus ``radius`` (the circumradius) times the turn, so
+    between two samples it is at least the mean of the two ends less half of that. A corner of
+    a rectangle turning in place can dip between two clear headings; this catches it."""
+    if len(clear) < 2:
+        return math.inf
+    step = np.diff(poses, axis=0)
+    moved = np.hypot(step[:, 0], step[:, 1]) + radius * np.abs(wrap_angle(step[:, 2]))
+    return float((0.5 * (clear[:-1] + clear[1:] - moved)).min())
+
+
 def _escapes(poses: np.ndarray, clear: np.ndarray, radius: float) -> bool:
     """Whether a motion sampled at ``poses`` (M, 3) with footprint clearances ``clear`` (M,)
     never comes closer to an obstacle than its first pose, and never touches one in between.
@@ -928,10 +964,8 @@ def _escapes(poses: np.ndarray, clear: np.ndarray, radius: float) -> bool:
     """
     if len(clear) < 2:
         return bool(clear.size and clear[0] > 0.0)
-    step = np.diff(poses, axis=0)
-    moved = np.hypot(step[:, 0], step[:, 1]) + radius * np.abs(wrap_angle(step[:, 2]))
-    between = 0.5 * (clear[:-1] + clear[1:] - moved)
-    return bool(clear.min() >= clear[0] - ESCAPE_TOLERANCE and between.min() > 0.0)
+    return bool(clear.min() >= clear[0] - ESCAPE_TOLERANCE
+                and _between_bound(poses, clear, radius) > 0.0)
 
 
 def _path_blocked(inflated: OccupancyGrid, pts: np.ndarray) -> bool:
