@@ -83,3 +83,15 @@ def test_the_robot_brakes_for_the_final_goal_beyond_the_last_sub_goal(soak):
     assert record["path_exists"]
     assert record["outcome"] == "reached", record["reason"]
     assert record["silent_collisions"] == 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("episode", [418, 635, 338])
+def test_running_out_of_admissible_motions_ends_without_a_collision(soak, episode):
+    # seed 0: a pythonrobotics rectangle (418, 635) and a fox1997 circle (338) that found
+    # nothing admissible and commanded the strongest deceleration into the obstacle. The
+    # fallback now takes the strongest deceleration whose stop (next step, then braking) keeps
+    # clear; the independent re-check finds no step with negative clearance
+    record = soak.run_episode(0, episode)[0]
+    assert record["outcome"] != "collision", record["reason"]
+    assert record["min_clearance_checked"] > 0.0

@@ -365,7 +365,9 @@ class DWAPlanner:
         -------
         (Twist, Evaluation)
             The command and why it was chosen. With nothing admissible the command is the
-            strongest deceleration with the most clearance and ``evaluation.stopped`` is True.
+            strongest deceleration whose stop (that step, then braking at the limits) keeps
+            clear, or failing that the sample whose stop keeps the most clearance, and
+            ``evaluation.stopped`` is True.
 
         Raises
         ------
@@ -440,10 +442,13 @@ class DWAPlanner:
             )
         else:
             stopped = True
-            safest = min_clear
-            if stop_clear is not None and np.isfinite(stop_clear).any():
-                safest = stop_clear  # the stop itself, not the held arc, is what must keep clear
-            chosen = self._safest_stop(samples, safest)
+            if stop_clear is None:
+                stop_clear = self._stop_clearance(obs, state, traj, samples, steps)
+            if np.isfinite(stop_clear).any():
+                # the stop itself, not the held arc, is what must keep clear
+                chosen = self._safest_stop(samples, stop_clear, win.safety_margin)
+            else:
+                chosen = self._safest_stop(samples, min_clear)
             reason = (
                 "no admissible trajectory: commanding the strongest deceleration "
                 f"(v={samples[chosen, 0]:.3g} m/s, omega={samples[chosen, 1]:.3g} rad/s) with "
@@ -607,15 +612,27 @@ class DWAPlanner:
                 scores[c.name] = c.score(traj)
         return scores
 
-    def _safest_stop(self, samples: np.ndarray, min_clear: np.ndarray) -> int:
+    def _safest_stop(self, samples: np.ndarray, clear: np.ndarray,
+                     margin: float | None = None) -> int:
         """The strongest deceleration of both v and omega (the sample from which the robot
         stops soonest: a fast turn in place sweeps a rectangle's corners into obstacles too),
-        with the most clearance among ties."""
+        with the most clearance among ties.
+
+        With ``margin`` (``clear`` then being the clearance of stopping,
+        :meth:`_stop_clearance`): among the samples whose stop keeps more than ``margin``, if
+        any; else the sample whose stop keeps the most clearance, whatever its deceleration.
+        """
         lim = self.robot.limits
         stop_time = np.maximum(np.abs(samples[:, 0]) / lim.max_accel,
                                np.abs(samples[:, 1]) / lim.max_delta_yaw_rate)
-        slowest = np.flatnonzero(stop_time <= stop_time.min() + 1e-9)
-        return int(slowest[np.argmax(min_clear[slowest])])
+        pool = np.arange(len(samples))
+        if margin is not None:
+            safe = np.flatnonzero(clear > margin)
+            if safe.size == 0:
+                return int(np.argmax(clear))
+            pool = safe
+        slowest = pool[stop_time[pool] <= stop_time[pool].min() + 1e-9]
+        return int(slowest[np.argmax(clear[slowest])])
 
 
 def _check_state(pose: Pose, twist: Twist) -> None:
