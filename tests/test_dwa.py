@@ -142,8 +142,15 @@ def test_no_admissible_trajectory_stops_safely():
     cmd, ev = DWAPlanner(cfg).command(Pose(0, 0, 0), Twist(0.5, 0.0), GOAL, ring)
     assert ev.stopped and not ev.admissible.any()
     assert "no admissible" in ev.reason
-    assert cmd.v == pytest.approx(0.48)
-    assert ev.min_clearance[ev.chosen] == ev.min_clearance[np.isclose(ev.samples[:, 0], 0.48)].max()
+    assert cmd.v == pytest.approx(0.48)  # every stop hits the ring: brake hardest
+    # among the strongest decelerations, the one whose stop (brute force) keeps the most
+    robot = cfg.robot_model
+    ties = ev.samples[np.isclose(ev.samples[:, 0], 0.48)]
+    truth = [_stopping_clearance(robot, np.zeros(3), v, w, cfg.dt, cfg.max_accel,
+                                 cfg.max_delta_yaw_rate, ring) for v, w in ties]
+    mine = _stopping_clearance(robot, np.zeros(3), cmd.v, cmd.omega, cfg.dt, cfg.max_accel,
+                               cfg.max_delta_yaw_rate, ring)
+    assert mine >= max(truth) - 2e-3  # the bound is within a chord shortfall of the truth
 
 
 def test_stuck_fix_turns_in_place_only_for_pythonrobotics():
@@ -533,9 +540,12 @@ def test_stop_check_refuses_a_turn_in_place_it_cannot_stop_before_a_corner_hits(
     classic = gn.DWAPlanner(gn.DWAConfig(**kw))
     safe = gn.DWAPlanner(gn.DWAConfig(stop_check=True, **kw))
     _, ev = classic.command(Pose(0, 0, 0), twist, (0.0, -3.0), pt)
-    _, ev_safe = safe.command(Pose(0, 0, 0), twist, (0.0, -3.0), pt)
+    cmd, ev_safe = safe.command(Pose(0, 0, 0), twist, (0.0, -3.0), pt)
     keep = np.flatnonzero(np.isclose(ev.samples[:, 1], -0.3) & np.isclose(ev.samples[:, 0], 0.0))
     assert keep.size and ev.admissible[keep].all()
-    assert not ev_safe.admissible[keep].any()
+    assert (safe._stop_clearance(gn.control.as_obstacles(pt), np.zeros(3), ev.trajectories[keep],
+                                 ev.samples[keep]) <= 0).all()
     truth = _stopping_clearance(safe.robot, np.zeros(3), 0.0, -0.3, 0.1, 0.2, 0.7, pt)
     assert truth < 0  # the refused motion does hit the point
+    # what stop_check commands instead does stop clear of it (brute force)
+    assert _stopping_clearance(safe.robot, np.zeros(3), cmd.v, cmd.omega, 0.1, 0.2, 0.7, pt) > 0

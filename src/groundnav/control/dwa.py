@@ -132,6 +132,8 @@ def _add_weighted(cost, score, weight):  # pragma: no cover - compiled
 FIRST_STEP_SUBSTEPS = 8
 #: Headings at which each turn of a rectangle's braking to a stop is checked (``stop_check``).
 STOP_TURN_SUBSTEPS = 4
+#: Samples whose stop is checked per vectorised call (``stop_check`` checks cheapest first).
+STOP_BATCH = 16
 
 
 def chord_shortfall(speeds: np.ndarray, dt: float, robot: RobotModel) -> np.ndarray | float:
@@ -366,8 +368,8 @@ class DWAPlanner:
         (Twist, Evaluation)
             The command and why it was chosen. With nothing admissible the command is the
             strongest deceleration whose stop (that step, then braking at the limits) keeps
-            clear, or failing that the sample whose stop keeps the most clearance, and
-            ``evaluation.stopped`` is True.
+            clear (any strongest deceleration when none does), the one whose stop keeps the
+            most clearance among ties, and ``evaluation.stopped`` is True.
 
         Raises
         ------
@@ -397,10 +399,6 @@ class DWAPlanner:
             min_clear = np.minimum(min_clear, self._first_step_clearance(obs, state, samples))
         min_clear = min_clear - chord_shortfall(samples[:, 0], win.dt, self.robot)
         min_clear = self._leaving_clearance(obs, state, traj, samples, min_clear)
-        stop_clear = None
-        if win.stop_check:
-            stop_clear = self._stop_clearance(obs, state, traj, samples, steps)
-            min_clear = np.minimum(min_clear, stop_clear)
         static_clear = min_clear
         if moving is not None and len(moving):
             min_clear = np.minimum(min_clear, self._predicted(moving, state, traj, steps))
@@ -421,13 +419,15 @@ class DWAPlanner:
         admissible = np.isfinite(cost)
 
         stopped = False
-        reason = "best admissible trajectory"
+        chosen, reason = -1, "best admissible trajectory"
         if admissible.any():
-            chosen = int(np.argmin(cost))
-            for s in self.selectors:
-                revised = s.select(ctx, cost, chosen)
-                if revised is not None:
-                    chosen, reason = revised
+            chosen, reason = self._select(ctx, cost)
+            if win.stop_check:
+                chosen, reason = self._first_safe_stop(ctx, obs, traj, steps, cost,
+                                                       chosen, reason)
+                admissible = np.isfinite(cost)
+        if admissible.any():
+            pass  # the choice stands
         elif (static_clear is not min_clear
               and (free := static_clear > win.safety_margin).any()):
             # only the moving obstacles' predictions rule everything out: braking in their way
@@ -442,8 +442,7 @@ class DWAPlanner:
             )
         else:
             stopped = True
-            if stop_clear is None:
-                stop_clear = self._stop_clearance(obs, state, traj, samples, steps)
+            stop_clear = self._stop_clearance(obs, state, traj, samples, steps)
             if np.isfinite(stop_clear).any():
                 # the stop itself, not the held arc, is what must keep clear
                 chosen = self._safest_stop(samples, stop_clear, win.safety_margin)
@@ -537,6 +536,44 @@ class DWAPlanner:
         if steps is not None:
             tail_clear = np.where(steps < traj.shape[1], np.inf, tail_clear)
         return np.minimum(min_clear, tail_clear)
+    def _select(self, ctx: CriticContext, cost: np.ndarray) -> tuple[int, str]:
+        """The argmin of ``cost`` as the selectors revise it, and why."""
+        chosen, reason = int(np.argmin(cost)), "best admissible trajectory"
+        for s in self.selectors:
+            revised = s.select(ctx, cost, chosen)
+            if revised is not None:
+                chosen, reason = revised
+        return chosen, reason
+
+    def _first_safe_stop(self, ctx: CriticContext, obs: Any, traj: np.ndarray,
+                         steps: np.ndarray | None, cost: np.ndarray, chosen: int,
+                         reason: str) -> tuple[int, str]:
+        """The choice once every sample whose stop would not keep clear
+        (``WindowSettings.stop_check``) is inadmissible; ``cost`` is set to inf for those.
+
+        Checked lazily, cheapest first: the choice and the next :data:`STOP_BATCH` by cost in
+        one vectorised call, again after dropping the unsafe ones, until the selectors' choice
+        is a checked safe stop or nothing admissible is left. The result is that of checking
+        every sample (the stop check only removes samples), at the cost of a few.
+        """
+        state, samples, margin = ctx.pose, ctx.samples, self.config.window.safety_margin
+        safe = np.zeros(len(samples), dtype=bool)
+        while np.isfinite(cost[chosen]):
+            if safe[chosen]:
+                return chosen, reason
+            order = np.argsort(cost, kind="stable")
+            todo = order[np.isfinite(cost[order]) & ~safe[order]][:STOP_BATCH]
+            todo = np.union1d(todo, [chosen])
+            part = None if steps is None else steps[todo]
+            clear = self._stop_clearance(obs, state, traj[todo], samples[todo], part)
+            ok = clear > margin
+            safe[todo[ok]] = True
+            cost[todo[~ok]] = np.inf
+            if not np.isfinite(cost).any():
+                break
+            chosen, reason = self._select(ctx, cost)
+        return chosen, reason
+
     def _stop_clearance(self, obs: Any, state: np.ndarray, traj: np.ndarray,
                         samples: np.ndarray, steps: np.ndarray | None = None) -> np.ndarray:
         """(K,) clearance of stopping from each sample: its first step (as checked in
@@ -620,17 +657,14 @@ class DWAPlanner:
 
         With ``margin`` (``clear`` then being the clearance of stopping,
         :meth:`_stop_clearance`): among the samples whose stop keeps more than ``margin``, if
-        any; else the sample whose stop keeps the most clearance, whatever its deceleration.
+        any (when none does, braking hardest at least hits slowest).
         """
         lim = self.robot.limits
         stop_time = np.maximum(np.abs(samples[:, 0]) / lim.max_accel,
                                np.abs(samples[:, 1]) / lim.max_delta_yaw_rate)
         pool = np.arange(len(samples))
-        if margin is not None:
-            safe = np.flatnonzero(clear > margin)
-            if safe.size == 0:
-                return int(np.argmax(clear))
-            pool = safe
+        if margin is not None and (clear > margin).any():
+            pool = np.flatnonzero(clear > margin)
         slowest = pool[stop_time[pool] <= stop_time[pool].min() + 1e-9]
         return int(slowest[np.argmax(clear[slowest])])
 
