@@ -549,3 +549,33 @@ def test_stop_check_refuses_a_turn_in_place_it_cannot_stop_before_a_corner_hits(
     assert truth < 0  # the refused motion does hit the point
     # what stop_check commands instead does stop clear of it (brute force)
     assert _stopping_clearance(safe.robot, np.zeros(3), cmd.v, cmd.omega, 0.1, 0.2, 0.7, pt) > 0
+
+
+def test_lazy_stop_check_chooses_what_checking_every_sample_would():
+    import groundnav as gn
+
+    filtered = 0
+    for seed in range(24):
+        rng = np.random.default_rng(seed)
+        kw = dict(robot_type=("circle", "rectangle")[seed % 2], robot_radius=0.3,
+                  robot_length=0.6, robot_width=0.4,
+                  objective=("pythonrobotics", "fox1997", "ros")[seed % 3], predict_time=1.0,
+                  **FAST)  # a 1 s horizon: the classic check admits stops that do not fit
+        classic = gn.DWAPlanner(gn.DWAConfig(**kw))
+        lazy = gn.DWAPlanner(gn.DWAConfig(stop_check=True, **kw))
+        pts = rng.uniform(-1.0, 3.0, (30, 2))
+        pts = pts[np.hypot(*pts.T) > 1.0][:12]
+        twist = gn.Twist(float(rng.uniform(0.5, 1.0)), float(rng.uniform(-0.5, 0.5)))
+        _, ev = classic.command(gn.Pose(0, 0, 0), twist, (4.0, 1.0), pts)
+        cmd, ev_lazy = lazy.command(gn.Pose(0, 0, 0), twist, (4.0, 1.0), pts)
+        # every sample's stop checked at once, the unsafe ones dropped, then argmin
+        full = lazy._stop_clearance(gn.control.as_obstacles(pts), np.zeros(3),
+                                    ev.trajectories, ev.samples)
+        cost = np.where(full > 0.0, ev.cost, np.inf)
+        filtered += int(np.isfinite(ev.cost).sum() > np.isfinite(cost).sum())
+        if np.isfinite(cost).any():
+            want = ev.samples[int(np.argmin(cost))]
+            assert not ev_lazy.stopped and (cmd.v, cmd.omega) == pytest.approx(tuple(want))
+        else:
+            assert ev_lazy.stopped
+    assert filtered >= 4  # the scenes do drop samples the classic check admits
