@@ -258,3 +258,22 @@ def test_rpp_waits_for_predicted_pedestrians_instead_of_driving_into_them():
             kinds[prediction].append(gn.run(sc).metrics.collision_kind)
     assert "robot_moving" not in kinds[True], kinds
     assert kinds[False].count("robot_moving") >= 2, kinds
+
+
+def test_every_controller_checks_prediction_settings_against_the_same_ranges():
+    from groundnav.control.config import PredictionSettings
+    from groundnav.control.mppi import MPPIConfig
+    from groundnav.control.rpp import RPPConfig
+    from groundnav.robot import RobotModel
+
+    makers = [lambda **kw: DWAConfig(**kw), lambda **kw: MPPIConfig(robot=RobotModel(), **kw),
+              lambda **kw: RPPConfig(robot=RobotModel(), **kw)]
+    for make in makers:
+        ok = make(prediction_horizon=60.0, prediction_inflation_rate=100.0, prediction=False)
+        assert ok.motion_prediction == PredictionSettings(False, 60.0, 100.0)
+        for bad in ({"prediction_horizon": 60.5}, {"prediction_horizon": 0.0},
+                    {"prediction_inflation_rate": 100.5}, {"prediction_inflation_rate": -0.1},
+                    {"prediction": "yes"}):
+            name = next(iter(bad))
+            with pytest.raises(ConfigError, match=rf"{name} must be"):
+                make(**bad)

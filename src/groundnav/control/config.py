@@ -291,6 +291,17 @@ class PredictionSettings:
         _validate(self, ("prediction_horizon",), ("prediction_inflation_rate",))
 
 
+def prediction_settings(config: Any) -> PredictionSettings:
+    """The validated :class:`PredictionSettings` of a controller configuration that carries
+    the three ``prediction*`` fields flat (MPPIConfig, RPPConfig): one definition of their
+    ranges for every controller."""
+    flag = config.prediction
+    if not isinstance(flag, bool) and hasattr(flag, "item"):
+        flag = flag.item()  # a NumPy scalar: numpy.bool_ becomes bool, anything else stays wrong
+    return PredictionSettings(prediction=flag, prediction_horizon=config.prediction_horizon,
+                              prediction_inflation_rate=config.prediction_inflation_rate)
+
+
 #: Flat robot names -> RobotModel attributes.
 _ROBOT_NAMES = {"robot_type": "shape", "robot_radius": "radius", "robot_length": "length",
                 "robot_width": "width"}

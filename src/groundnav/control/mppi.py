@@ -51,6 +51,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from groundnav.control.config import PredictionSettings, prediction_settings
 from groundnav.control.dwa import _check_goal_path, _check_state
 from groundnav.control.mppi_critics import (
     ConstraintCritic,
@@ -223,13 +224,16 @@ class MPPIConfig:
         for name in WEIGHTS:
             put(self, name, _float_in(name, getattr(self, name), 0.0, 1e6))
         put(self, "seed", _int_in("seed", self.seed, 0, 2**63 - 1))
-        for name in ("parallel", "prediction"):
-            if not isinstance(getattr(self, name), (bool, np.bool_)):
-                raise ConfigError(f"{name} must be true or false, got {getattr(self, name)!r}")
-        put(self, "prediction_horizon", _float_in("prediction_horizon", self.prediction_horizon,
-                                                  0.0, 60.0, open_lo=True))
-        put(self, "prediction_inflation_rate",
-            _float_in("prediction_inflation_rate", self.prediction_inflation_rate, 0.0, 100.0))
+        if not isinstance(self.parallel, (bool, np.bool_)):
+            raise ConfigError(f"parallel must be true or false, got {self.parallel!r}")
+        pred = prediction_settings(self)  # validated where every controller's are
+        put(self, "prediction_horizon", pred.prediction_horizon)
+        put(self, "prediction_inflation_rate", pred.prediction_inflation_rate)
+
+    @property
+    def motion_prediction(self) -> PredictionSettings:
+        """The ``prediction*`` fields as the shared :class:`PredictionSettings`."""
+        return prediction_settings(self)
 
     @property
     def horizon(self) -> float:

@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from groundnav.control.config import PredictionSettings, prediction_settings
 from groundnav.control.dwa import _check_goal_path, _check_state
 from groundnav.control.obstacles import MovingObstacles, as_obstacles
 from groundnav.errors import ConfigError
@@ -80,10 +81,10 @@ _RANGES: dict[str, tuple[float, bool, float, str]] = {
     "collision_time": (0.0, True, MAX_TIME, "s"),
     "safety_margin": (0.0, True, MAX_DISTANCE, "m"),
     "dt": (1e-4, True, 10.0, "s"),
-    "prediction_horizon": (0.0, False, 60.0, "s"),
-    "prediction_inflation_rate": (0.0, True, 100.0, "m/s"),
 }
-_FLAGS = ("velocity_scaled_lookahead", "rotate_to_heading", "prediction")
+_FLAGS = ("velocity_scaled_lookahead", "rotate_to_heading")
+#: Checked by :class:`~groundnav.control.config.PredictionSettings`, as for every controller.
+_PREDICTION = tuple(f.name for f in dataclasses.fields(PredictionSettings))
 
 
 def lookahead_distance(speed: float, lookahead_time: float, min_lookahead: float,
@@ -218,9 +219,20 @@ class RPPConfig:
                 raise ConfigError(f"local_planner.params.{name} must be a number {low} and <= "
                                   f"{hi:g} {unit}".rstrip() + f", got {v!r}")
             object.__setattr__(self, name, float(v))
+        try:
+            pred = prediction_settings(self)
+        except ConfigError as err:
+            raise ConfigError(f"local_planner.params.{err}") from None
+        object.__setattr__(self, "prediction_horizon", pred.prediction_horizon)
+        object.__setattr__(self, "prediction_inflation_rate", pred.prediction_inflation_rate)
         if self.min_lookahead > self.max_lookahead:
             raise ConfigError(f"local_planner.params.min_lookahead must be <= max_lookahead "
                               f"({self.max_lookahead:g} m), got {self.min_lookahead:g}")
+
+    @property
+    def motion_prediction(self) -> PredictionSettings:
+        """The ``prediction*`` fields as the shared :class:`PredictionSettings`."""
+        return prediction_settings(self)
 
     def replace(self, **changes: Any) -> RPPConfig:
         """A copy with ``changes`` applied (checked again)."""
@@ -505,7 +517,7 @@ def rpp_config(scenario: Any) -> RPPConfig:
     ConfigError
         For an unknown key in ``params`` (listing the valid ones) or a value out of range.
     """
-    valid = sorted((set(_RANGES) - {"dt"}) | set(_FLAGS))
+    valid = sorted((set(_RANGES) - {"dt"}) | set(_FLAGS) | set(_PREDICTION))
     params = dict(scenario.local_planner.params)
     unknown = sorted(set(params) - set(valid))
     if unknown:
