@@ -142,8 +142,15 @@ def test_no_admissible_trajectory_stops_safely():
     cmd, ev = DWAPlanner(cfg).command(Pose(0, 0, 0), Twist(0.5, 0.0), GOAL, ring)
     assert ev.stopped and not ev.admissible.any()
     assert "no admissible" in ev.reason
-    assert cmd.v == pytest.approx(0.48)
-    assert ev.min_clearance[ev.chosen] == ev.min_clearance[np.isclose(ev.samples[:, 0], 0.48)].max()
+    assert cmd.v == pytest.approx(0.48)  # every stop hits the ring: brake hardest
+    # among the strongest decelerations, the one whose stop (brute force) keeps the most
+    robot = cfg.robot_model
+    ties = ev.samples[np.isclose(ev.samples[:, 0], 0.48)]
+    truth = [_stopping_clearance(robot, np.zeros(3), v, w, cfg.dt, cfg.max_accel,
+                                 cfg.max_delta_yaw_rate, ring) for v, w in ties]
+    mine = _stopping_clearance(robot, np.zeros(3), cmd.v, cmd.omega, cfg.dt, cfg.max_accel,
+                               cfg.max_delta_yaw_rate, ring)
+    assert mine >= max(truth) - 2e-3  # the bound is within a chord shortfall of the truth
 
 
 def test_stuck_fix_turns_in_place_only_for_pythonrobotics():
@@ -533,9 +540,42 @@ def test_stop_check_refuses_a_turn_in_place_it_cannot_stop_before_a_corner_hits(
     classic = gn.DWAPlanner(gn.DWAConfig(**kw))
     safe = gn.DWAPlanner(gn.DWAConfig(stop_check=True, **kw))
     _, ev = classic.command(Pose(0, 0, 0), twist, (0.0, -3.0), pt)
-    _, ev_safe = safe.command(Pose(0, 0, 0), twist, (0.0, -3.0), pt)
+    cmd, ev_safe = safe.command(Pose(0, 0, 0), twist, (0.0, -3.0), pt)
     keep = np.flatnonzero(np.isclose(ev.samples[:, 1], -0.3) & np.isclose(ev.samples[:, 0], 0.0))
     assert keep.size and ev.admissible[keep].all()
-    assert not ev_safe.admissible[keep].any()
+    assert (safe._stop_clearance(gn.control.as_obstacles(pt), np.zeros(3), ev.trajectories[keep],
+                                 ev.samples[keep]) <= 0).all()
     truth = _stopping_clearance(safe.robot, np.zeros(3), 0.0, -0.3, 0.1, 0.2, 0.7, pt)
     assert truth < 0  # the refused motion does hit the point
+    # what stop_check commands instead does stop clear of it (brute force)
+    assert _stopping_clearance(safe.robot, np.zeros(3), cmd.v, cmd.omega, 0.1, 0.2, 0.7, pt) > 0
+
+
+def test_lazy_stop_check_chooses_what_checking_every_sample_would():
+    import groundnav as gn
+
+    filtered = 0
+    for seed in range(24):
+        rng = np.random.default_rng(seed)
+        kw = dict(robot_type=("circle", "rectangle")[seed % 2], robot_radius=0.3,
+                  robot_length=0.6, robot_width=0.4,
+                  objective=("pythonrobotics", "fox1997", "ros")[seed % 3], predict_time=1.0,
+                  **FAST)  # a 1 s horizon: the classic check admits stops that do not fit
+        classic = gn.DWAPlanner(gn.DWAConfig(**kw))
+        lazy = gn.DWAPlanner(gn.DWAConfig(stop_check=True, **kw))
+        pts = rng.uniform(-1.0, 3.0, (30, 2))
+        pts = pts[np.hypot(*pts.T) > 1.0][:12]
+        twist = gn.Twist(float(rng.uniform(0.5, 1.0)), float(rng.uniform(-0.5, 0.5)))
+        _, ev = classic.command(gn.Pose(0, 0, 0), twist, (4.0, 1.0), pts)
+        cmd, ev_lazy = lazy.command(gn.Pose(0, 0, 0), twist, (4.0, 1.0), pts)
+        # every sample's stop checked at once, the unsafe ones dropped, then argmin
+        full = lazy._stop_clearance(gn.control.as_obstacles(pts), np.zeros(3),
+                                    ev.trajectories, ev.samples)
+        cost = np.where(full > 0.0, ev.cost, np.inf)
+        filtered += int(np.isfinite(ev.cost).sum() > np.isfinite(cost).sum())
+        if np.isfinite(cost).any():
+            want = ev.samples[int(np.argmin(cost))]
+            assert not ev_lazy.stopped and (cmd.v, cmd.omega) == pytest.approx(tuple(want))
+        else:
+            assert ev_lazy.stopped
+    assert filtered >= 4  # the scenes do drop samples the classic check admits
