@@ -472,7 +472,7 @@ def test_stop_check_stops_before_a_wall_a_short_horizon_cannot_see(objective, sh
 
 def _stopping_clearance(robot, pose, v, w, dt, accel, yaw_accel, pts):
     """Brute force: the footprint's least clearance over one step of (v, w) and then braking
-    both at the limits until the robot stands (turn in place, then drive, each step), sampled
+    along the arc until the robot stands (turn in place, then drive, each step), sampled
     densely; written apart from DWA's kernels."""
     import groundnav as gn
 
@@ -490,8 +490,10 @@ def _stopping_clearance(robot, pose, v, w, dt, accel, yaw_accel, pts):
         p = q
         if v == 0.0 and w == 0.0:
             break
-        v = max(v - accel * dt, 0.0) if v > 0 else min(v + accel * dt, 0.0)
-        w = max(w - yaw_accel * dt, 0.0) if w > 0 else min(w + yaw_accel * dt, 0.0)
+        # along the arc: both fall by one factor, within the tighter of the two limits
+        r = min([1.0] + ([accel * dt / abs(v)] if v else []) + ([yaw_accel * dt / abs(w)] if w
+                                                                else []))
+        v, w = v * (1 - r), w * (1 - r)
     return best
 
 

@@ -577,28 +577,34 @@ class DWAPlanner:
     def _stop_clearance(self, obs: Any, state: np.ndarray, traj: np.ndarray,
                         samples: np.ndarray, steps: np.ndarray | None = None) -> np.ndarray:
         """(K,) clearance of stopping from each sample: its first step (as checked in
-        ``min_clear``) and then braking to a standstill (``WindowSettings.stop_check``).
+        ``min_clear``) and then braking to a standstill along its arc, speed and yaw rate
+        falling by one factor as fast as the tighter limit allows (Fox et al. 1997 brake along
+        the curvature; :func:`~groundnav.control.window.braking_tail`). That stop stays on the
+        rollout's arc, so the sample that continues it is in the next window, and the fallback
+        of a robot that ran out of admissible motions can follow a stop already checked.
         A rollout that arrives at the final goal (``steps``, as for ``brake_check``) needs no
         stop: the run ends there, and its clear arc up to the arrival is the way out.
 
-        Skipped (all ``inf``) when no footprint point can come within the
-        current clearance: braking from at most the fastest sample travels v^2 / (2 max_accel)
-        plus a step, and turns the footprint by at most w^2 / (2 max_delta_yaw_rate) plus a
+        Skipped (all ``inf``) when no footprint point can come within the current clearance:
+        braking from at most the fastest sample takes at most T = max(v / max_accel,
+        w / max_delta_yaw_rate), travelling v T / 2 plus a step and turning w T / 2 plus a
         step, which moves no point farther than that distance plus the circumradius times the
         angle.
         """
         lim, dt = self.robot.limits, self.config.window.dt
         v = float(np.abs(samples[:, 0]).max(initial=0.0))
         w = float(np.abs(samples[:, 1]).max(initial=0.0))
-        travel = v * dt + v * v / (2.0 * lim.max_accel)
-        turn = w * dt + w * w / (2.0 * lim.max_delta_yaw_rate)
+        brake = max(v / lim.max_accel, w / lim.max_delta_yaw_rate)
+        travel = v * dt + 0.5 * v * brake
+        turn = w * dt + 0.5 * w * brake
         here = float(trajectory_clearance(obs, state[None, None, :3], self.robot,
                                           self.config.window.obstacle_range)[0])
         if here - travel - self.robot.footprint_radius * turn > self.config.window.safety_margin:
             return np.full(len(samples), np.inf)
         rect = self.robot.shape == "rectangle"
         m = STOP_TURN_SUBSTEPS if rect else 0
-        tail = braking_tail(traj[:, :1], samples, dt, lim.max_accel, lim.max_delta_yaw_rate, m)
+        tail = braking_tail(traj[:, :1], samples, dt, lim.max_accel, lim.max_delta_yaw_rate, m,
+                            keep_curvature=True)
         tail_clear = trajectory_clearance(obs, tail, self.robot, self.config.window.obstacle_range)
         if rect:  # no corner moves farther than this from the nearest sampled heading
             sweep = np.abs(samples[:, 1]) * dt / (4 * m)
@@ -748,6 +754,7 @@ def dwa_config(scenario: Scenario) -> DWAConfig:
         robot_length=r.length,
         robot_width=r.width,
         objective=lp.objective,
+        stop_check=lp.stop_check,
         # a trajectory through the (sub-)goal counts as aiming at it (see critics._heading_cost)
         goal_radius=min(scenario.navigation.subgoal_tolerance, scenario.navigation.goal_tolerance),
     )

@@ -182,7 +182,8 @@ def arrival_steps(trajectories: np.ndarray, goal: np.ndarray, radius: float) -> 
 
 
 @njit(cache=True)
-def _braking_tail(ends, samples, dt, accel, yaw_accel, steps, turns):  # pragma: no cover
+def _braking_tail(ends, samples, dt, accel, yaw_accel, steps, turns,
+                  keep_curvature):  # pragma: no cover - compiled
     k = ends.shape[0]
     per = turns + 1
     out = np.empty((k, steps * per, 3))
@@ -191,8 +192,16 @@ def _braking_tail(ends, samples, dt, accel, yaw_accel, steps, turns):  # pragma:
         x, y, yaw = ends[i, 0], ends[i, 1], ends[i, 2]
         v, w = samples[i, 0], samples[i, 1]
         for t in range(steps):
-            v = max(v - dv, 0.0) if v > 0.0 else min(v + dv, 0.0)
-            w = max(w - dw, 0.0) if w > 0.0 else min(w + dw, 0.0)
+            if keep_curvature:  # both scaled by one factor, each within its own limit
+                r = 1.0
+                if v != 0.0:
+                    r = min(r, dv / abs(v))
+                if w != 0.0:
+                    r = min(r, dw / abs(w))
+                v, w = v * (1.0 - r), w * (1.0 - r)
+            else:
+                v = max(v - dv, 0.0) if v > 0.0 else min(v + dv, 0.0)
+                w = max(w - dw, 0.0) if w > 0.0 else min(w + dw, 0.0)
             for j in range(turns):  # headings of the turn in place, before the drive
                 out[i, t * per + j, 0], out[i, t * per + j, 1] = x, y
                 out[i, t * per + j, 2] = yaw + w * dt * (j + 1) / turns
@@ -205,14 +214,18 @@ def _braking_tail(ends, samples, dt, accel, yaw_accel, steps, turns):  # pragma:
 
 
 def braking_tail(trajectories: np.ndarray, samples: np.ndarray, dt: float, max_accel: float,
-                 max_yaw_accel: float, turns: int = 0) -> np.ndarray:
+                 max_yaw_accel: float, turns: int = 0,
+                 keep_curvature: bool = False) -> np.ndarray:
     """(K, S (turns + 1), 3) poses of braking to a stop after each rollout's last pose: speed
     and yaw rate fall by ``max_accel * dt`` and ``max_yaw_accel * dt`` per step (the
     ``robot.py`` model: turn, then drive), S steps being enough for the fastest sample to
     stand still. With ``turns > 0`` each step's turn in place is also sampled at ``turns``
     headings (at the step's start position, the last being the turned heading) before the
     step's end pose, so a rectangle's corners sweeping during the turn are seen and the drive
-    is bracketed by two sampled poses.
+    is bracketed by two sampled poses. With ``keep_curvature`` speed and yaw rate fall by one
+    common factor per step, as fast as the tighter of the two limits allows, so the robot
+    brakes along its arc (Fox et al. 1997's braking, the curvature v / omega held) and stands
+    when both reach 0, after at most S steps.
 
     Examples
     --------
@@ -229,4 +242,4 @@ def braking_tail(trajectories: np.ndarray, samples: np.ndarray, dt: float, max_a
                  float(np.abs(s[:, 1]).max(initial=0.0)) / max_yaw_accel)
     steps = max(1, min(int(math.ceil(t_stop / dt - 1e-9)), 10_000))
     return _braking_tail(ends, s, float(dt), float(max_accel), float(max_yaw_accel), steps,
-                         int(turns))
+                         int(turns), bool(keep_curvature))

@@ -248,6 +248,12 @@ class LocalPlannerSpec(BaseModel):
     ``dt`` 1e-4 .. 10 s; ``predict_time`` up to 60 s; gains 0 .. 1e6; numbers in ``params``
     0 or of magnitude 1e-9 .. 1e6, so that DWAConfig's own checks (each field's range, the
     sample budget) never see an overflowing value.
+
+    ``stop_check`` (DWA, default true): a motion is admissible only if the robot can still
+    stop clear after it (:class:`~groundnav.control.config.WindowSettings`), so running out of
+    admissible motions ends in a standstill, not a collision. The classic scenarios
+    (two-walls, dwa-field, subgoal-12x12) set it false: PythonRobotics' and Fox et al.'s DWA
+    check only the horizon, and those runs reproduce them.
     """
 
     model_config = _STRICT
@@ -262,6 +268,9 @@ class LocalPlannerSpec(BaseModel):
     to_goal_cost_gain: float = Field(0.15, ge=0, le=MAX_GAIN, description="0 .. 1e6")
     speed_cost_gain: float = Field(1.0, ge=0, le=MAX_GAIN, description="0 .. 1e6")
     obstacle_cost_gain: float = Field(1.0, ge=0, le=MAX_GAIN, description="0 .. 1e6")
+    stop_check: bool = Field(True, description=(
+        "DWA: admit a motion only if the robot can still stop after it (the classic "
+        "scenarios set false, as PythonRobotics and Fox et al. do not)"))
     params: dict[str, float | int | str | bool] = Field(default_factory=dict)
 
     @field_validator("type")
