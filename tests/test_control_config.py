@@ -114,9 +114,11 @@ def test_scenario_params_keep_their_flat_names():
     assert cfg.robot_model.limits.max_speed == 0.7
     assert cfg.window == WindowSettings(v_resolution=0.01, yaw_rate_resolution=math.radians(0.1),
                                         dt=0.2, predict_time=2.0, safety_margin=0.05,
-                                        goal_radius=0.4)
+                                        goal_radius=0.4, stop_check=True)
     assert cfg.fox1997 == FoxGains(heading_gain=0.4, brake_decel=0.1)
     assert cfg.ros.oscillation_reset_dist == 0.2
+    classic = {**data, "local_planner": {**data["local_planner"], "stop_check": False}}
+    assert not dwa_config(validate_dict(classic, source="test")).window.stop_check
     bad = {**data, "local_planner": {"params": {"nonsense": 1.0}}}
     with pytest.raises(ConfigError, match="local_planner.params.*nonsense"):
         dwa_config(validate_dict(bad, source="test"))
