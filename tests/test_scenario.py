@@ -310,3 +310,12 @@ def test_dwa_params_are_bounded_before_dwaconfig_sees_them() -> None:
         one_line(info)
     ok = s.with_overrides({"local_planner.params.max_accel": 0.5})
     assert ok.local_planner.params == {"max_accel": 0.5}
+
+
+@pytest.mark.parametrize("name", ["two-walls", "dwa-field", "subgoal-12x12"])
+def test_the_classic_scenarios_run_the_classic_dwa_without_the_stop_check(name):
+    # PythonRobotics and Fox et al. check the horizon only; every other scenario stops safely
+    from groundnav.control.dwa import dwa_config
+
+    assert dwa_config(get_scenario(name)).window.stop_check is False
+    assert dwa_config(get_scenario("crossing")).window.stop_check is True
