@@ -1,6 +1,7 @@
 """Seeded soak: random worlds run end to end, every trace re-checked independently.
 
-Usage: python benchmarks/soak.py --episodes 300 --seed 0 [--start 0] [--json] [--dump DIR]
+Usage: python benchmarks/soak.py --episodes 300 --seed 0 [--start 0] [--workers 2] [--json]
+[--dump DIR]
 
 Episode ``i`` of seed ``S`` is a random square world of 10-30 m with border walls, known and
 unknown discs, known wall segments (``map.segments``) and unknown walls (rows of unknown
@@ -14,6 +15,8 @@ Reported per episode: outcome, silent collisions (a penetration the run did not 
 stuck/timeout although a path exists, wall time, and a SHA-256 of the poses (same seed and
 episode, same hash). ``--start I --episodes 1`` reruns episode I alone; ``--dump DIR`` writes the
 scenario YAML of every flagged episode so ``groundnav run DIR/soak-S-I.yaml`` replays it.
+``--workers N`` runs the episodes in N processes; records, hashes and output order are those of
+one process (each episode depends only on the seed and its index).
 """
 
 from __future__ import annotations
@@ -25,6 +28,8 @@ import math
 import statistics
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import nullcontext
 from pathlib import Path
 
 import numpy as np
@@ -214,21 +219,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--start", type=int, default=0, help="index of the first episode")
     ap.add_argument("--json", action="store_true", help="print every record and the summary")
     ap.add_argument("--dump", type=Path, help="write flagged episodes' scenarios here (YAML)")
+    ap.add_argument("--workers", type=int, default=1, help="processes (default 1)")
     args = ap.parse_args(argv)
     if args.episodes < 1 or args.start < 0:
         ap.error(f"--episodes must be >= 1 and --start >= 0, got {args.episodes}, {args.start}")
+    if not 1 <= args.workers <= 64:
+        ap.error(f"--workers must be 1..64, got {args.workers}")
     records = []
-    for index in range(args.start, args.start + args.episodes):
-        record, data = run_episode(args.seed, index)
-        records.append(record)
-        flags = flagged(record)
-        if flags and args.dump is not None:
-            args.dump.mkdir(parents=True, exist_ok=True)
-            (args.dump / f"{data['name']}.yaml").write_text(yaml.safe_dump(data))
-        if not args.json:
-            print(f"{index:5d} {record['shape']:9s} {record['planner']:8s} "
-                  f"{record['objective']:14s} {record['outcome']:9s} {record['steps']:5d} steps "
-                  f"{record['wall_s']:6.2f} s  {'; '.join(flags)}", flush=True)
+    indices = range(args.start, args.start + args.episodes)
+    with ProcessPoolExecutor(args.workers) if args.workers > 1 else nullcontext() as pool:
+        runs = (pool.map(_episode, [args.seed] * len(indices), indices, chunksize=4)
+                if pool is not None else (run_episode(args.seed, i) for i in indices))
+        for index, (record, data) in zip(indices, runs, strict=True):
+            _report(args, index, record, data, records)
     summary = summarise(records)
     if args.json:
         json.dump({"seed": args.seed, "records": records, "summary": summary}, sys.stdout,
@@ -238,6 +241,24 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(summary, indent=1))
     return 0
 
+
+def _episode(seed: int, index: int) -> tuple[dict, dict]:
+    """``run_episode`` for a worker process (module level, so it pickles)."""
+    return run_episode(seed, index)
+
+
+def _report(args: argparse.Namespace, index: int, record: dict, data: dict,
+            records: list[dict]) -> None:
+    """Keep one episode's record, dump its scenario when flagged, print its line."""
+    records.append(record)
+    flags = flagged(record)
+    if flags and args.dump is not None:
+        args.dump.mkdir(parents=True, exist_ok=True)
+        (args.dump / f"{data['name']}.yaml").write_text(yaml.safe_dump(data))
+    if not args.json:
+        print(f"{index:5d} {record['shape']:9s} {record['planner']:8s} "
+              f"{record['objective']:14s} {record['outcome']:9s} {record['steps']:5d} steps "
+              f"{record['wall_s']:6.2f} s  {'; '.join(flags)}", flush=True)
 
 if __name__ == "__main__":
     sys.exit(main())

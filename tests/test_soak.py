@@ -95,3 +95,14 @@ def test_running_out_of_admissible_motions_ends_without_a_collision(soak, episod
     record = soak.run_episode(0, episode)[0]
     assert record["outcome"] != "collision", record["reason"]
     assert record["min_clearance_checked"] > 0.0
+
+
+@pytest.mark.slow
+def test_soak_workers_give_the_records_of_one_process(soak, capsys):
+    import json
+
+    def hashes(*extra):
+        assert soak.main(["--episodes", "2", "--seed", "3", "--json", *extra]) == 0
+        return [r["pose_hash"] for r in json.loads(capsys.readouterr().out)["records"]]
+
+    assert hashes("--workers", "2") == hashes()
