@@ -471,9 +471,15 @@ def test_stop_check_stops_before_a_wall_a_short_horizon_cannot_see(objective, sh
 
 
 def _stopping_clearance(robot, pose, v, w, dt, accel, yaw_accel, pts):
+    """The better of the two stops (along the arc, each rate at its limit), brute force."""
+    return max(_stop_brute(robot, pose, v, w, dt, accel, yaw_accel, pts, arc)
+               for arc in (True, False))
+
+
+def _stop_brute(robot, pose, v, w, dt, accel, yaw_accel, pts, arc):
     """Brute force: the footprint's least clearance over one step of (v, w) and then braking
-    along the arc until the robot stands (turn in place, then drive, each step), sampled
-    densely; written apart from DWA's kernels."""
+    (along the arc, or each rate at its limit) until the robot stands (turn in place, then
+    drive, each step), sampled densely; written apart from DWA's kernels."""
     import groundnav as gn
 
     p, best = gn.Pose(*pose), np.inf
@@ -490,10 +496,13 @@ def _stopping_clearance(robot, pose, v, w, dt, accel, yaw_accel, pts):
         p = q
         if v == 0.0 and w == 0.0:
             break
-        # along the arc: both fall by one factor, within the tighter of the two limits
-        r = min([1.0] + ([accel * dt / abs(v)] if v else []) + ([yaw_accel * dt / abs(w)] if w
-                                                                else []))
-        v, w = v * (1 - r), w * (1 - r)
+        if arc:  # along the arc: both fall by one factor, within the tighter of the limits
+            r = min([1.0] + ([accel * dt / abs(v)] if v else [])
+                    + ([yaw_accel * dt / abs(w)] if w else []))
+            v, w = v * (1 - r), w * (1 - r)
+        else:
+            v = max(v - accel * dt, 0.0) if v > 0 else min(v + accel * dt, 0.0)
+            w = max(w - yaw_accel * dt, 0.0) if w > 0 else min(w + yaw_accel * dt, 0.0)
     return best
 
 
@@ -557,7 +566,7 @@ def test_lazy_stop_check_chooses_what_checking_every_sample_would():
     import groundnav as gn
 
     filtered = 0
-    for seed in range(24):
+    for seed in range(40):
         rng = np.random.default_rng(seed)
         kw = dict(robot_type=("circle", "rectangle")[seed % 2], robot_radius=0.3,
                   robot_length=0.6, robot_width=0.4,

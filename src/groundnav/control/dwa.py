@@ -577,18 +577,20 @@ class DWAPlanner:
     def _stop_clearance(self, obs: Any, state: np.ndarray, traj: np.ndarray,
                         samples: np.ndarray, steps: np.ndarray | None = None) -> np.ndarray:
         """(K,) clearance of stopping from each sample: its first step (as checked in
-        ``min_clear``) and then braking to a standstill along its arc, speed and yaw rate
-        falling by one factor as fast as the tighter limit allows (Fox et al. 1997 brake along
-        the curvature; :func:`~groundnav.control.window.braking_tail`). That stop stays on the
-        rollout's arc, so the sample that continues it is in the next window, and the fallback
-        of a robot that ran out of admissible motions can follow a stop already checked.
+        ``min_clear``) and then braking to a standstill, the better of two ways: along its
+        arc, speed and yaw rate falling by one factor as fast as the tighter limit allows (Fox
+        et al. 1997 brake along the curvature; it stays on the rollout's arc), or each at its
+        own limit (the path straightens as the turn stops first;
+        :func:`~groundnav.control.window.braking_tail`). The sample that continues either is
+        in the next window, so the fallback of a robot that ran out of admissible motions can
+        follow a stop already checked.
         A rollout that arrives at the final goal (``steps``, as for ``brake_check``) needs no
         stop: the run ends there, and its clear arc up to the arrival is the way out.
 
         Skipped (all ``inf``) when no footprint point can come within the current clearance:
         braking from at most the fastest sample takes at most T = max(v / max_accel,
-        w / max_delta_yaw_rate), travelling v T / 2 plus a step and turning w T / 2 plus a
-        step, which moves no point farther than that distance plus the circumradius times the
+        w / max_delta_yaw_rate) either way, travelling at most v T / 2 plus a step and turning
+        w T / 2 plus a step, which moves no point farther than that distance plus the circumradius times the
         angle.
         """
         lim, dt = self.robot.limits, self.config.window.dt
@@ -603,9 +605,12 @@ class DWAPlanner:
             return np.full(len(samples), np.inf)
         rect = self.robot.shape == "rectangle"
         m = STOP_TURN_SUBSTEPS if rect else 0
-        tail = braking_tail(traj[:, :1], samples, dt, lim.max_accel, lim.max_delta_yaw_rate, m,
-                            keep_curvature=True)
-        tail_clear = trajectory_clearance(obs, tail, self.robot, self.config.window.obstacle_range)
+        # either stop will do: along the arc, or braking speed and yaw rate each at its limit
+        # (which straightens the path), whichever keeps more clearance
+        tail_clear = np.maximum(*(trajectory_clearance(
+            obs, braking_tail(traj[:, :1], samples, dt, lim.max_accel, lim.max_delta_yaw_rate,
+                              m, keep_curvature=keep), self.robot,
+            self.config.window.obstacle_range) for keep in (True, False)))
         if rect:  # no corner moves farther than this from the nearest sampled heading
             sweep = np.abs(samples[:, 1]) * dt / (4 * m)
             tail_clear = tail_clear - 2.0 * self.robot.footprint_radius * np.sin(sweep)
