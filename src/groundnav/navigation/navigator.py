@@ -93,6 +93,9 @@ STOPPED_YAW_RATE = 0.05
 #: A recovery motion of a robot inside its safety margin may come this much (m) closer to an
 #: obstacle than it is now (rounding of the swept-pose clearance), and no more.
 ESCAPE_TOLERANCE = 1e-6
+#: A robot past the final goal and not turning back to it for this long (s) brakes and turns
+#: to face it (:meth:`_Run._overshot`).
+OVERSHOOT_TIME = 0.5
 
 
 class _Finished(Exception):
@@ -282,6 +285,8 @@ class _Run:
         self.progress = ProgressChecker(self.nav.stuck_distance, self.nav.stuck_time)
         self.oscillation = OscillationDetector()
         self.circling = CirclingDetector(self.nav.stuck_distance)
+        self.past_goal = False  # the robot drove past the final goal (see _overshot)
+        self.overshoot_since: float | None = None  # since when it has not been turning back
         self.rec = TraceRecorder(self._trace_header(), record_samples)
         self.rec.trace.scan_geometry = scan
         self.local_obs = self._local_obstacles()
@@ -670,10 +675,15 @@ class _Run:
         """The recovery override's command if one is active, else the controller's."""
         if self.override is not None and self.t >= self.override.until:
             self.override = None
+        if self.override is not None and self.override.faces_subgoal:
+            aim = FaceSubgoal().steer(self)
+            self.override = None if aim is None else replace(self.override, twist=aim)
         if self.override is not None:
             kind = self.override.kind
-            cmd, self.override = override_command(self.override, self.twist, self._limited,
-                                                  self._can_stop_safely)
+            turning = self.override.faces_subgoal
+            cmd, self.override = override_command(
+                self.override, self.twist, self._limited,
+                lambda c: self._can_stop_safely(c, c.omega if turning else 0.0))
             if self.override is None:
                 self.rec.event(self.t, "recovery",
                                f"{kind} stopped: it would hit a known obstacle")
@@ -713,9 +723,11 @@ class _Run:
         w = float(np.clip(target.omega, twist.omega - dw, twist.omega + dw))
         return Twist(v, w)
 
-    def _can_stop_safely(self, cmd: Twist) -> bool:
+    def _can_stop_safely(self, cmd: Twist, turn: float = 0.0) -> bool:
         """Whether driving ``cmd`` for one step and then braking to a stop within the
         acceleration limits keeps the footprint clear of the obstacles the robot knows.
+        With ``turn`` (rad/s) the braking holds that yaw rate until the robot stands, then
+        stops turning: the motion of an override that brakes while it turns.
 
         Recovery behaviours (rotate, back up) bypass the controller, so they get this check
         instead: a rectangle turning in place sweeps its corners, a robot backing up cannot see
@@ -733,7 +745,7 @@ class _Run:
             ends.append(p.as_array())
             if tw.v == 0.0 and tw.omega == 0.0:
                 break
-            tw = self._limited(tw, Twist(0.0, 0.0))
+            tw = self._limited(tw, Twist(0.0, turn if tw.v != 0.0 else 0.0))
         margin = self.parts.safety_margin
         sampled = np.vstack(poses)
         swept = self.local_obs.clearance(sampled, robot)
@@ -812,6 +824,9 @@ class _Run:
         if circling and nav.recovery and not (no_progress or osc):
             self._break_orbit(tn)
             return
+        if self._overshot(tn) and nav.recovery and not (no_progress or osc):
+            self._face_subgoal(tn, "overshot: drove past the goal and is not turning back")
+            return
         if not (no_progress or osc):
             return
         stalled = f"no progress of {nav.stuck_distance:g} m in {nav.stuck_time:g} s"
@@ -830,17 +845,54 @@ class _Run:
         self.progress.reset(self.xy, tn)
         self.oscillation.reset()
         self.circling.reset()  # a turn in place is not an orbit
+        self.overshoot_since = None
 
     def _break_orbit(self, tn: float) -> None:
         """The robot looped round without nearing its sub-goal: turn to face it (outside the
         ladder, which is for a robot that stopped making progress)."""
+        self._face_subgoal(tn, "circling: a full loop without nearing the sub-goal")
+
+    def _face_subgoal(self, tn: float, why: str) -> None:
+        """Brake and turn to face the sub-goal (:class:`FaceSubgoal`), recorded with ``why``."""
         self.circling.reset()
+        self.overshoot_since = None
         self.t = tn
         self.override = FaceSubgoal().start(self)
         if self.override is not None:
             self.rec.recoveries += 1
-            self.rec.event(tn, "recovery", "face_subgoal (circling: a full loop without "
-                                           "nearing the sub-goal)")
+            self.rec.event(tn, "recovery", f"face_subgoal ({why})")
+
+    def _overshot(self, t: float) -> bool:
+        """Whether the robot drove past the final goal and has not been turning back to it
+        for ``OVERSHOOT_TIME`` s up to sim time ``t``.
+
+        Past the goal: it fell behind (more than 90 degrees off the heading), outside the
+        goal tolerance, nearer than the turning diameter 2 v / max_yaw_rate, so no turn at
+        that speed brings the robot back to it without looping round
+        (:func:`~groundnav.control.dwa.pass_speed`'s turning limit for a goal abeam); the
+        robot stays past it while it is behind. Not turning back: at the current yaw rate,
+        turning the way it turns, facing the goal again would take longer than a full turn
+        at max_yaw_rate. A controller rewarded for speed then drives off and loops round at
+        a distance; intermediate sub-goals behind are pruned by the sub-goal manager instead.
+        """
+        lim, v, w = self.robot.limits, self.twist.v, self.twist.omega
+        dx, dy = self.goal[0] - self.pose.x, self.goal[1] - self.pose.y
+        d = math.hypot(dx, dy)
+        c, s = math.cos(self.pose.yaw), math.sin(self.pose.yaw)
+        if not (self.mgr.done and dx * c + dy * s < 0.0 and v > 0.0
+                and d > self.nav.goal_tolerance):
+            self.past_goal = False
+        elif d < 2.0 * v / lim.max_yaw_rate:
+            self.past_goal = True
+        bearing = math.atan2(c * dy - s * dx, dx * c + dy * s)
+        turn = abs(bearing) if bearing * w > 0.0 else 2.0 * math.pi - abs(bearing)
+        turning_back = turn < abs(w) * 2.0 * math.pi / lim.max_yaw_rate
+        if not self.past_goal or turning_back:
+            self.overshoot_since = None
+            return False
+        if self.overshoot_since is None:
+            self.overshoot_since = t
+        return t - self.overshoot_since >= OVERSHOOT_TIME - 1e-9
 
     # ------------------------------------------------------------------ RecoveryContext
     def subgoal(self) -> np.ndarray:

@@ -259,13 +259,17 @@ class Override:
     """A behaviour driving the robot directly: ``twist`` until sim time ``until`` (s).
 
     ``reversible`` behaviours (turning in place) may drive the opposite twist when theirs would
-    hit something.
+    hit something. A ``faces_subgoal`` override (:class:`FaceSubgoal`: v = 0, it brakes while
+    it turns) is re-aimed by the navigator every step, ends once the robot faces its
+    sub-goal, is checked braking at the yaw rate it commands, and when its turn is not safe
+    it brakes along the robot's current turn instead (see :func:`override_command`).
     """
 
     kind: str
     twist: Twist
     until: float
     reversible: bool = False
+    faces_subgoal: bool = False
 
 
 def override_command(
@@ -279,6 +283,11 @@ def override_command(
 
     ``limited(current, target)`` applies the acceleration limits; ``safe(cmd)`` says whether
     driving ``cmd`` and then braking keeps clear of what the robot knows.
+
+    A moving ``faces_subgoal`` override whose turn is not safe brakes at the current yaw rate
+    instead (and is kept): when ``safe`` brakes such an override at the yaw rate of ``cmd``,
+    that is the stop the previous step's check found clear, so a braking turn once started
+    never has to be abandoned at speed.
 
     Parameters
     ----------
@@ -312,6 +321,10 @@ def override_command(
         alt = limited(twist, flipped)
         if safe(alt):
             return alt, replace(override, twist=flipped)
+    if override.faces_subgoal and twist.v != 0.0:
+        alt = limited(twist, Twist(0.0, twist.omega))
+        if safe(alt):
+            return alt, override
     return limited(twist, Twist(0.0, 0.0)), None
 
 
@@ -358,37 +371,57 @@ class Rotate:
 class FaceSubgoal:
     """Turn in place until the robot faces its sub-goal (the rotate-to-heading of Regulated
     Pure Pursuit, as a recovery): breaks an orbit, since the controller then starts slow and
-    pointed at the sub-goal. The turn is checked like every override (reversed or stopped when
-    it would hit something the robot knows)."""
+    pointed at the sub-goal. The turn is checked like every override (stopped when it would
+    hit something the robot knows); the navigator re-aims it every step (:meth:`steer`) and
+    ends it once the robot faces the sub-goal."""
 
     name: str = "face_subgoal"
+    #: Bearing (rad) within which the robot faces its sub-goal.
+    facing: float = 0.1
 
     @classmethod
     def from_scenario(cls, scenario: Any) -> FaceSubgoal:
         """The behaviour with its defaults (the scenario sets nothing for it)."""
         return cls()
 
-    def start(self, ctx: RecoveryContext) -> Override | None:
-        """An in-place turn towards the sub-goal for as long as the bearing needs at
-        ``max_yaw_rate`` (plus the time to stop turning), or None when already facing it.
+    def steer(self, ctx: RecoveryContext) -> Twist | None:
+        """The twist towards the sub-goal from where the robot is now, or None when it faces
+        it.
 
-        A robot still moving first has to brake (|v| / max_accel: 5 s from 1 m/s at 0.2
-        m/s^2), turning all the while; the yaw rate is then lowered so that the turn spread
-        over braking and turning is the bearing, and the override lasts that much longer.
-        Without it the override ends while the robot still drives at most of its speed, and
-        the orbit goes on.
+        A robot still moving has to brake first (|v| / max_accel: 5 s from 1 m/s at 0.2
+        m/s^2), turning all the while; the yaw rate is lowered so that the turn spread over
+        braking and turning is the bearing. It is also capped by sqrt(2 max_delta_yaw_rate
+        |bearing|), the rate from which the turn can still stop facing the sub-goal.
         """
         sub = ctx.subgoal()
         bearing = wrap_angle(math.atan2(sub[1] - ctx.pose.y, sub[0] - ctx.pose.x)
                              - ctx.pose.yaw)
-        lim = ctx.robot.limits
-        if abs(bearing) < 0.1:
+        if abs(bearing) < self.facing:
             return None
+        lim = ctx.robot.limits
         brake = abs(ctx.twist.v) / lim.max_accel
         turn = abs(bearing) / lim.max_yaw_rate
-        rate = lim.max_yaw_rate * turn / (brake + turn)
-        duration = brake + turn + lim.max_yaw_rate / lim.max_delta_yaw_rate
-        return Override(self.name, Twist(0.0, math.copysign(rate, bearing)), ctx.t + duration)
+        rate = min(lim.max_yaw_rate * turn / (brake + turn),
+                   math.sqrt(2.0 * lim.max_delta_yaw_rate * abs(bearing)))
+        return Twist(0.0, math.copysign(rate, bearing))
+
+    def start(self, ctx: RecoveryContext) -> Override | None:
+        """An in-place turn towards the sub-goal (:meth:`steer`) until the robot faces it, at
+        most for braking, the bearing at ``max_yaw_rate`` and the time to stop turning; None
+        when already facing it. Without the braking time the override ends while the robot
+        still drives at most of its speed, and the orbit goes on.
+        """
+        twist = self.steer(ctx)
+        if twist is None:
+            return None
+        lim = ctx.robot.limits
+        brake = abs(ctx.twist.v) / lim.max_accel
+        sub = ctx.subgoal()
+        bearing = wrap_angle(math.atan2(sub[1] - ctx.pose.y, sub[0] - ctx.pose.x)
+                             - ctx.pose.yaw)
+        duration = (brake + abs(bearing) / lim.max_yaw_rate
+                    + lim.max_yaw_rate / lim.max_delta_yaw_rate)
+        return Override(self.name, twist, ctx.t + duration, faces_subgoal=True)
 
 
 @dataclass(frozen=True)
