@@ -25,8 +25,8 @@ def test_parts_of_the_classic_scenario() -> None:
     assert parts.local_planner.config.goal_radius == sc.navigation.subgoal_tolerance
     assert parts.robot.limits.max_yaw_rate == pytest.approx(math.radians(40))
     assert parts.dt == sc.local_planner.dt
-    assert [b.name for b in parts.behaviours] == ["plan_on_sensed", "replan", "rotate",
-                                                  "back_up", "skip_subgoal"]
+    assert [b.name for b in parts.behaviours] == ["plan_on_sensed", "follow_path", "replan",
+                                                  "rotate", "back_up", "skip_subgoal"]
     # the map: 12 m at 1 m cells plus the margin; walls and the known obstacle are occupied
     r, c = parts.grid.world_to_cell(5.0, 5.0)
     assert parts.grid.occupied[r, c]

@@ -193,6 +193,7 @@ RECOVERIES = Registry(
         "back_up": "groundnav.navigation.recovery:BackUp.from_scenario",
         "clear": "groundnav.navigation.recovery:ClearSensed.from_scenario",
         "face_subgoal": "groundnav.navigation.recovery:FaceSubgoal.from_scenario",
+        "follow_path": "groundnav.navigation.recovery:FollowPath.from_scenario",
         "plan_on_sensed": "groundnav.navigation.recovery:PlanOnSensed.from_scenario",
         "replan": "groundnav.navigation.recovery:Replan.from_scenario",
         "rotate": "groundnav.navigation.recovery:Rotate.from_scenario",
@@ -211,5 +212,7 @@ EXPORTERS = Registry(
 )
 
 #: The recovery ladder a scenario gets by default (move_base / Nav2 style escalation);
-#: plan_on_sensed applies only to runs without a global path (the others skip it).
-DEFAULT_RECOVERIES = ("plan_on_sensed", "replan", "rotate", "back_up", "skip_subgoal")
+#: plan_on_sensed applies only to runs without a global path, follow_path only to runs with
+#: one (each skips the other).
+DEFAULT_RECOVERIES = ("plan_on_sensed", "follow_path", "replan", "rotate", "back_up",
+                      "skip_subgoal")

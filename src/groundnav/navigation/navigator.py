@@ -70,6 +70,7 @@ from groundnav.navigation.recovery import (
     Override,
     ProgressChecker,
     RecoveryLadder,
+    applies,
     override_command,
 )
 from groundnav.navigation.replanning import (
@@ -81,6 +82,7 @@ from groundnav.navigation.replanning import (
 from groundnav.navigation.subgoals import SubgoalManager
 from groundnav.navigation.tracking import Tracker
 from groundnav.planning import GlobalPlanner
+from groundnav.planning.factories import PreferClearance
 from groundnav.planning.path import Path
 from groundnav.scenarios.scenario import Scenario
 from groundnav.sim.scan import DEFAULT_BEAMS, ScanGeometry, cast_scan
@@ -96,6 +98,11 @@ ESCAPE_TOLERANCE = 1e-6
 #: A robot past the final goal and not turning back to it for this long (s) brakes and turns
 #: to face it (:meth:`_Run._overshot`).
 OVERSHOOT_TIME = 0.5
+#: A robot commanded slower than CREEP_SPEED x max_speed, turning slower than CREEP_YAW_RATE x
+#: max_yaw_rate, for CREEP_TIME s follows its global path (:meth:`_Run._creeping`).
+CREEP_SPEED = 0.1
+CREEP_YAW_RATE = 0.25
+CREEP_TIME = 4.0
 
 
 class _Finished(Exception):
@@ -287,6 +294,7 @@ class _Run:
         self.circling = CirclingDetector(self.nav.stuck_distance)
         self.past_goal = False  # the robot drove past the final goal (see _overshot)
         self.overshoot_since: float | None = None  # since when it has not been turning back
+        self.creep_since: float | None = None  # since when the robot creeps (see _creeping)
         self.rec = TraceRecorder(self._trace_header(), record_samples)
         self.rec.trace.scan_geometry = scan
         self.local_obs = self._local_obstacles()
@@ -675,8 +683,8 @@ class _Run:
         """The recovery override's command if one is active, else the controller's."""
         if self.override is not None and self.t >= self.override.until:
             self.override = None
-        if self.override is not None and self.override.faces_subgoal:
-            aim = FaceSubgoal().steer(self)
+        if self.override is not None and self.override.steer is not None:
+            aim = self.override.steer(self)
             self.override = None if aim is None else replace(self.override, twist=aim)
         if self.override is not None:
             kind = self.override.kind
@@ -685,8 +693,12 @@ class _Run:
                 self.override, self.twist, self._limited,
                 lambda c: self._can_stop_safely(c, c.omega if turning else 0.0))
             if self.override is None:
+                moving = cmd.v != 0.0 or cmd.omega != 0.0
                 self.rec.event(self.t, "recovery",
-                               f"{kind} stopped: it would hit a known obstacle")
+                               f"{kind} stopped: it would hit a known obstacle"
+                               + ("; braking to a stop" if moving else ""))
+                if moving:
+                    self.override = self._brake(cmd)
             return cmd, None
         final = bool(np.allclose(sub, self.goal))
         kwargs: dict[str, Any] = {"stop_at_goal": final} if self.stop_hint else {}
@@ -713,6 +725,15 @@ class _Run:
         if len(rest) >= 2 and np.allclose(rest[-1], self.goal):
             return _remaining_length(rest, (float(sub[0]), float(sub[1])))
         return float(np.hypot(*(self.goal - sub)))
+
+    def _brake(self, cmd: Twist) -> Override:
+        """Brake to a standstill after ``cmd`` (an override that stopped for safety): the
+        stop its safety check found clear (:meth:`_can_stop_safely`), rather than handing a
+        moving robot back to a controller that may steer it elsewhere while it slows."""
+        lim = self.robot.limits
+        stop = max(abs(cmd.v) / lim.max_accel, abs(cmd.omega) / lim.max_delta_yaw_rate)
+        steps = 1 + math.ceil(stop / self.dt - 1e-9)
+        return Override("brake", Twist(0.0, 0.0), self.t + steps * self.dt - 1e-9)
 
     def _limited(self, twist: Twist, target: Twist) -> Twist:
         """Move ``twist`` towards ``target`` within one step of the acceleration limits."""
@@ -827,6 +848,9 @@ class _Run:
         if self._overshot(tn) and nav.recovery and not (no_progress or osc):
             self._face_subgoal(tn, "overshot: drove past the goal and is not turning back")
             return
+        if self._creeping(cmd, tn) and nav.recovery and not (no_progress or osc):
+            self._unstick_creeping(tn)
+            return
         if not (no_progress or osc):
             return
         stalled = f"no progress of {nav.stuck_distance:g} m in {nav.stuck_time:g} s"
@@ -845,7 +869,47 @@ class _Run:
         self.progress.reset(self.xy, tn)
         self.oscillation.reset()
         self.circling.reset()  # a turn in place is not an orbit
-        self.overshoot_since = None
+        self.overshoot_since = self.creep_since = None
+
+    def _creeping(self, cmd: Twist, t: float) -> bool:
+        """Whether the robot has crept for ``CREEP_TIME`` s up to sim time ``t``: commanded
+        slower than ``CREEP_SPEED`` of max_speed and turning slower than ``CREEP_YAW_RATE`` of
+        max_yaw_rate, with a behaviour in the ladder to get it going (:meth:`_unstick`; never
+        with moving obstacles about: a robot slowed by them is waiting).
+
+        A DWA objective whose obstacle term over the whole horizon outweighs its speed term
+        creeps at a few cm/s towards an obstacle its path passes close by, and stops short;
+        the progress checker sees the last of that only after ``stuck_time`` s.
+        """
+        lim = self.robot.limits
+        slow = (abs(cmd.v) < CREEP_SPEED * lim.max_speed
+                and abs(cmd.omega) < CREEP_YAW_RATE * lim.max_yaw_rate)
+        if not (slow and self.movers is None and self._unstick() is not None):
+            self.creep_since = None
+            return False
+        if self.creep_since is None:
+            self.creep_since = t
+        return t - self.creep_since >= CREEP_TIME - 1e-9
+
+    def _unstick(self) -> Any | None:
+        """The ladder's behaviour for a creeping robot: ``follow_path`` with a global path,
+        ``plan_on_sensed`` without one (None when the scenario's ladder has neither)."""
+        want = "follow_path" if self.planner is not None else "plan_on_sensed"
+        return next((b for b in self.ladder.behaviours if b.name == want and applies(b, self)),
+                    None)
+
+    def _unstick_creeping(self, tn: float) -> None:
+        """The robot crept: start :meth:`_unstick`'s behaviour (outside the ladder's turn);
+        the progress checker keeps its reference, so the ladder still escalates when that
+        gets nowhere."""
+        self.creep_since = None
+        self.t = tn
+        behaviour = self._unstick()
+        self.rec.recoveries += 1
+        self.rec.event(tn, "recovery", f"{behaviour.name} (creeping: slower than "
+                                       f"{CREEP_SPEED * self.robot.limits.max_speed:g} m/s for "
+                                       f"{CREEP_TIME:g} s)")
+        self.override = behaviour.start(self)
 
     def _break_orbit(self, tn: float) -> None:
         """The robot looped round without nearing its sub-goal: turn to face it (outside the
@@ -906,6 +970,37 @@ class _Run:
             return False
         self._adopt(new, self.k + 1)
         return True
+
+    def replan_with_clearance(self, margin: float) -> bool:
+        """Plan from the robot preferring ``margin`` m more inflation than the run's planner
+        (:class:`~groundnav.planning.factories.PreferClearance`, falling back to the plain
+        radius where the margin closes the way) and adopt the path; whether one was adopted
+        (never with the D* Lite replanner or a planner without a grid radius)."""
+        if self.path is None or self.replanner is not None:
+            return False
+        base = self.planner
+        if isinstance(base, PreferClearance):
+            base, margin = base.planner, base.margin + margin
+        if not hasattr(base, "robot_radius"):
+            return False
+        self.plan_work = 0
+        try:
+            path, work = plan_counted(PreferClearance(base, margin), self.grid, self.xy,
+                                      self.sc.goal)
+        except PlanningError as exc:
+            self.rec.event(self.t, "replan_failed", f"with {margin:g} m clearance: {exc}")
+            return False
+        self.rec.event(self.t, "replan", f"preferring {margin:g} m more clearance: new path of "
+                                         f"{path.cost:.2f} m ({work} nodes expanded)")
+        self._adopt(path, self.k + 1)
+        return True
+
+    def remaining_path(self) -> np.ndarray:
+        """The rest of the global path from the point of it nearest the robot (the goal
+        alone without a path)."""
+        if self.path is None:
+            return self.goal[None]
+        return _path_from(self.path.points, self.xy)
 
     def skip_subgoal(self) -> bool:
         skipped = self.mgr.skip()

@@ -253,16 +253,26 @@ class RecoveryContext(Protocol):
         sub-goals for the rest of the run; whether one was found."""
         ...
 
+    def remaining_path(self) -> np.ndarray:
+        """The rest of the global path (N, 2) m, from the point of it nearest the robot."""
+        ...
+
+    def replan_with_clearance(self, margin: float) -> bool:
+        """Plan a global path from the robot preferring ``margin`` m more clearance than the
+        run's planner keeps, and adopt it; whether one was adopted."""
+        ...
+
 
 @dataclass
 class Override:
     """A behaviour driving the robot directly: ``twist`` until sim time ``until`` (s).
 
     ``reversible`` behaviours (turning in place) may drive the opposite twist when theirs would
-    hit something. A ``faces_subgoal`` override (:class:`FaceSubgoal`: v = 0, it brakes while
-    it turns) is re-aimed by the navigator every step, ends once the robot faces its
-    sub-goal, is checked braking at the yaw rate it commands, and when its turn is not safe
-    it brakes along the robot's current turn instead (see :func:`override_command`).
+    hit something. With ``steer`` the navigator asks ``steer(context)`` for the twist every
+    step (None: the behaviour is done). A ``faces_subgoal`` override (:class:`FaceSubgoal`:
+    v = 0, it brakes while it turns) is checked braking at the yaw rate it commands, and when
+    its turn is not safe it brakes along the robot's current turn instead (see
+    :func:`override_command`).
     """
 
     kind: str
@@ -270,6 +280,7 @@ class Override:
     until: float
     reversible: bool = False
     faces_subgoal: bool = False
+    steer: Callable[[Any], Twist | None] | None = None
 
 
 def override_command(
@@ -372,8 +383,8 @@ class FaceSubgoal:
     """Turn in place until the robot faces its sub-goal (the rotate-to-heading of Regulated
     Pure Pursuit, as a recovery): breaks an orbit, since the controller then starts slow and
     pointed at the sub-goal. The turn is checked like every override (stopped when it would
-    hit something the robot knows); the navigator re-aims it every step (:meth:`steer`) and
-    ends it once the robot faces the sub-goal."""
+    hit something the robot knows); it is re-aimed every step (:meth:`steer`) and ends once
+    the robot faces the sub-goal."""
 
     name: str = "face_subgoal"
     #: Bearing (rad) within which the robot faces its sub-goal.
@@ -421,7 +432,95 @@ class FaceSubgoal:
                              - ctx.pose.yaw)
         duration = (brake + abs(bearing) / lim.max_yaw_rate
                     + lim.max_yaw_rate / lim.max_delta_yaw_rate)
-        return Override(self.name, twist, ctx.t + duration, faces_subgoal=True)
+        return Override(self.name, twist, ctx.t + duration, faces_subgoal=True,
+                        steer=self.steer)
+
+
+@dataclass(frozen=True)
+class FollowPath:
+    """Drive along the global path with a pure-pursuit tracker for ``distance`` m, slowly,
+    every step checked like every override.
+
+    A DWA objective can stall in front of an obstacle its path passes close by (the obstacle
+    term over the whole horizon outweighs the speed term: the robot creeps to a halt), or at
+    a bend where the goal terms pull it against a wall; the global path, planned clear of the
+    inflated obstacles, gets it past. Pure pursuit (R. C. Coulter, "Implementation of the
+    Pure Pursuit Path Tracking Algorithm", CMU-RI-TR-92-01, 1992): steer on the arc through
+    the path point ``lookahead`` m ahead, curvature 2 y / l^2 (y the point's lateral offset,
+    l its distance); a point more than ``turn_in_place`` rad off the heading is turned to in
+    place first. The path followed is planned afresh from the robot preferring the footprint's
+    circumradius less its inscribed radius (what a rectangle's corners need in any heading,
+    0 for a disc) plus ``clearance`` m more than the run's planner keeps (the plain path hugs
+    the inflated obstacles: what the controller stalled beside); where that margin closes
+    the way, the plain path. Applies only to runs with a global path.
+    """
+
+    distance: float = 1.5
+    speed: float = 0.3
+    lookahead: float = 0.6
+    turn_in_place: float = math.pi / 4
+    clearance: float = 0.15
+    name: str = "follow_path"
+
+    @classmethod
+    def from_scenario(cls, scenario: Any) -> FollowPath:
+        """The behaviour with its defaults (the scenario sets nothing for it)."""
+        return cls()
+
+    def applies(self, ctx: RecoveryContext) -> bool:
+        """Only with a global path to follow."""
+        return ctx.global_planning
+
+    def start(self, ctx: RecoveryContext) -> Override | None:
+        """Track the path from where the robot is until it is ``distance`` m away from here
+        or the path ends (at most long enough for twice the distance at ``speed``, plus turns
+        and braking); None when there is no path ahead."""
+        origin = (float(ctx.pose.x), float(ctx.pose.y))
+        robot = ctx.robot
+        corners = getattr(robot, "footprint_radius", 0.0) - getattr(robot, "inscribed_radius",
+                                                                     0.0)
+        ctx.replan_with_clearance(max(corners, 0.0) + self.clearance)
+
+        def steer(c: RecoveryContext) -> Twist | None:
+            return self.steer(c, origin)
+
+        twist = steer(ctx)
+        if twist is None:
+            return None
+        lim = ctx.robot.limits
+        duration = (2.0 * self.distance / self._speed(lim) + 2.0 * math.pi / lim.max_yaw_rate
+                    + abs(ctx.twist.v) / lim.max_accel)
+        return Override(self.name, twist, ctx.t + duration, steer=steer)
+
+    def _speed(self, lim: Any) -> float:
+        return min(self.speed, lim.max_speed)
+
+    def steer(self, ctx: RecoveryContext, origin: tuple[float, float]) -> Twist | None:
+        """The pure-pursuit twist for the robot now, or None once it is ``distance`` m from
+        ``origin`` or no path is left ahead."""
+        x, y, yaw = ctx.pose.x, ctx.pose.y, ctx.pose.yaw
+        path = np.asarray(ctx.remaining_path(), dtype=float).reshape(-1, 2)
+        if math.hypot(x - origin[0], y - origin[1]) >= self.distance or len(path) < 2:
+            return None
+        seg = np.hypot(*np.diff(path, axis=0).T)
+        along = np.concatenate([[0.0], np.cumsum(seg)])
+        if along[-1] < 1e-9:
+            return None
+        s = min(self.lookahead, float(along[-1]))
+        tx, ty = float(np.interp(s, along, path[:, 0])), float(np.interp(s, along, path[:, 1]))
+        dx, dy = tx - x, ty - y
+        ahead = dx * math.cos(yaw) + dy * math.sin(yaw)
+        side = dy * math.cos(yaw) - dx * math.sin(yaw)
+        alpha = math.atan2(side, ahead)
+        lim = ctx.robot.limits
+        if abs(alpha) > self.turn_in_place:
+            rate = min(lim.max_yaw_rate, math.sqrt(2.0 * lim.max_delta_yaw_rate * abs(alpha)))
+            return Twist(0.0, math.copysign(rate, alpha))
+        v = self._speed(lim)
+        curvature = 2.0 * side / max(dx * dx + dy * dy, 1e-12)
+        if abs(v * curvature) > lim.max_yaw_rate:
+            v = lim.max_yaw_rate / abs(curvature)
+        return Twist(v, v * curvature)
 
 
 @dataclass(frozen=True)
@@ -576,8 +675,8 @@ class RecoveryLadder:
     Examples
     --------
     >>> ladder = RecoveryLadder()
-    >>> [ladder.next().name for _ in range(5)], ladder.next()
-    (['plan_on_sensed', 'replan', 'rotate', 'back_up', 'skip_subgoal'], None)
+    >>> [ladder.next().name for _ in range(6)], ladder.next()
+    (['plan_on_sensed', 'follow_path', 'replan', 'rotate', 'back_up', 'skip_subgoal'], None)
     """
 
     behaviours: tuple[Any, ...] = field(default_factory=default_behaviours)
