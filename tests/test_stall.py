@@ -33,6 +33,7 @@ LIMITS = SimpleNamespace(max_speed=1.0, max_yaw_rate=0.7, max_delta_yaw_rate=0.7
 
 def _ctx(pose: Pose, path: np.ndarray) -> SimpleNamespace:
     return SimpleNamespace(t=0.0, pose=pose, twist=Twist(0.0, 0.0), global_planning=True,
+                           controller_follows_path=False,
                            robot=SimpleNamespace(limits=LIMITS, footprint_radius=0.3,
                                                  inscribed_radius=0.3),
                            remaining_path=lambda: path,
@@ -149,3 +150,12 @@ def test_soak_episodes_that_crept_to_a_halt_now_reach_the_goal(soak, episode: in
     assert record["outcome"] == "reached", record["reason"]
     assert record["silent_collisions"] == 0 and record["goal_left_m"] <= 0.5
     assert not math.isnan(record["travelled_m"])
+
+
+def test_follow_path_applies_only_with_a_path_and_a_controller_that_does_not_track_it() -> None:
+    ctx = _ctx(Pose(0.0, 0.0, 0.0), np.zeros((0, 2)))
+    assert FollowPath().applies(ctx)
+    ctx.controller_follows_path = True  # Regulated Pure Pursuit tracks the path itself
+    assert not FollowPath().applies(ctx)
+    ctx.controller_follows_path, ctx.global_planning = False, False
+    assert not FollowPath().applies(ctx)

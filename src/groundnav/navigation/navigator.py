@@ -995,6 +995,10 @@ class _Run:
         self._adopt(path, self.k + 1)
         return True
 
+    @property
+    def controller_follows_path(self) -> bool:
+        return needs_path(self.controller)
+
     def remaining_path(self) -> np.ndarray:
         """The rest of the global path from the point of it nearest the robot (the goal
         alone without a path)."""

@@ -257,6 +257,11 @@ class RecoveryContext(Protocol):
         """The rest of the global path (N, 2) m, from the point of it nearest the robot."""
         ...
 
+    @property
+    def controller_follows_path(self) -> bool:
+        """Whether the controller tracks the global path itself (Regulated Pure Pursuit)."""
+        ...
+
     def replan_with_clearance(self, margin: float) -> bool:
         """Plan a global path from the robot preferring ``margin`` m more clearance than the
         run's planner keeps, and adopt it; whether one was adopted."""
@@ -452,7 +457,8 @@ class FollowPath:
     circumradius less its inscribed radius (what a rectangle's corners need in any heading,
     0 for a disc) plus ``clearance`` m more than the run's planner keeps (the plain path hugs
     the inflated obstacles: what the controller stalled beside); where that margin closes
-    the way, the plain path. Applies only to runs with a global path.
+    the way, the plain path. Applies only to runs with a global path and a controller that
+    does not track it itself (a path follower stalled on it gains nothing from another).
     """
 
     distance: float = 1.5
@@ -468,8 +474,8 @@ class FollowPath:
         return cls()
 
     def applies(self, ctx: RecoveryContext) -> bool:
-        """Only with a global path to follow."""
-        return ctx.global_planning
+        """Only with a global path to follow, by a controller that does not follow it."""
+        return ctx.global_planning and not ctx.controller_follows_path
 
     def start(self, ctx: RecoveryContext) -> Override | None:
         """Track the path from where the robot is until it is ``distance`` m away from here
