@@ -771,6 +771,8 @@ class _Run:
         sampled = np.vstack(poses)
         swept = self.local_obs.clearance(sampled, robot)
         clear = float(swept.min())
+        if robot.shape == "circle":
+            clear = min(clear, _chord_clearance(sampled, swept, robot.radius))
         if not clear > margin and _escapes(sampled, swept, robot.footprint_radius):
             clear = math.inf  # inside the margin already, and never closer than now
         if self.movers is not None and len(self.moving):
@@ -1083,6 +1085,22 @@ def _escapes(poses: np.ndarray, clear: np.ndarray, radius: float) -> bool:
     moved = np.hypot(step[:, 0], step[:, 1]) + radius * np.abs(wrap_angle(step[:, 2]))
     between = 0.5 * (clear[:-1] + clear[1:] - moved)
     return bool(clear.min() >= clear[0] - ESCAPE_TOLERANCE and between.min() > 0.0)
+
+
+def _chord_clearance(poses: np.ndarray, clear: np.ndarray, radius: float) -> float:
+    """A lower bound (m) on the clearance of a disc of ``radius`` whose centre moves straight
+    between consecutive ``poses`` (M, 3) with clearances ``clear`` (M,) there.
+
+    Every obstacle point is at least r + c from both ends of a chord of length L (c the
+    smaller end clearance), so at least sqrt((r + c)^2 - (L/2)^2) from all of it: the
+    samples alone miss a graze between them (a braking turn past a point at 0.3 m/s).
+    """
+    if len(clear) < 2:
+        return float(clear.min()) if clear.size else math.inf
+    half = 0.5 * np.hypot(*np.diff(poses[:, :2], axis=0).T)
+    reach = radius + np.minimum(clear[:-1], clear[1:])
+    inside = np.sqrt(np.maximum(reach * reach - half * half, 0.0))
+    return float(np.min(np.where(reach > half, inside, 0.0)) - radius)
 
 
 def _path_blocked(inflated: OccupancyGrid, pts: np.ndarray) -> bool:
