@@ -25,7 +25,10 @@ sequence of small steps of :class:`_Run`:
    (static obstacles, and the moving discs in space-time); a moving disc running into a
    stopped robot is told apart (``metrics.collision_kind``);
 6. **progress**: no progress (or oscillation) escalates through the recovery ladder; a full
-   loop without nearing the sub-goal (orbiting) turns the robot to face it.
+   loop without nearing the sub-goal (orbiting), or driving past the final goal without
+   turning back (overshooting), brakes and turns the robot to face it; creeping for
+   ``CREEP_TIME`` s starts the ladder's ``follow_path`` (``plan_on_sensed`` without a global
+   path) at once. An override that has to stop for safety brakes to a standstill first.
 
 The run ends when the goal is within ``goal_tolerance`` (reached), on collision, at ``max_time``
 (timeout), when the recovery ladder is exhausted (stuck) or when no global path exists
