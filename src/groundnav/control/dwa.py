@@ -590,8 +590,8 @@ class DWAPlanner:
         Skipped (all ``inf``) when no footprint point can come within the current clearance:
         braking from at most the fastest sample takes at most T = max(v / max_accel,
         w / max_delta_yaw_rate) either way, travelling at most v T / 2 plus a step and turning
-        w T / 2 plus a step, which moves no point farther than that distance plus the circumradius times the
-        angle.
+        w T / 2 plus a step, which moves no point farther than that distance plus the
+        circumradius times the angle.
         """
         lim, dt = self.robot.limits, self.config.window.dt
         v = float(np.abs(samples[:, 0]).max(initial=0.0))

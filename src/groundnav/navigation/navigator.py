@@ -25,7 +25,10 @@ sequence of small steps of :class:`_Run`:
    (static obstacles, and the moving discs in space-time); a moving disc running into a
    stopped robot is told apart (``metrics.collision_kind``);
 6. **progress**: no progress (or oscillation) escalates through the recovery ladder; a full
-   loop without nearing the sub-goal (orbiting) turns the robot to face it.
+   loop without nearing the sub-goal (orbiting), or driving past the final goal without
+   turning back (overshooting), brakes and turns the robot to face it; creeping for
+   ``CREEP_TIME`` s starts the ladder's ``follow_path`` (``plan_on_sensed`` without a global
+   path) at once. An override that has to stop for safety brakes to a standstill first.
 
 The run ends when the goal is within ``goal_tolerance`` (reached), on collision, at ``max_time``
 (timeout), when the recovery ladder is exhausted (stuck) or when no global path exists
@@ -71,6 +74,7 @@ from groundnav.navigation.recovery import (
     ProgressChecker,
     RecoveryLadder,
     StandstillDetector,
+    applies,
     override_command,
 )
 from groundnav.navigation.replanning import (
@@ -82,6 +86,7 @@ from groundnav.navigation.replanning import (
 from groundnav.navigation.subgoals import SubgoalManager
 from groundnav.navigation.tracking import Tracker
 from groundnav.planning import GlobalPlanner
+from groundnav.planning.factories import PreferClearance
 from groundnav.planning.path import Path
 from groundnav.scenarios.scenario import Scenario
 from groundnav.sim.scan import DEFAULT_BEAMS, ScanGeometry, cast_scan
@@ -101,6 +106,14 @@ PINNED_CLEARANCE = 0.05
 #: Spacing (m) of the poses at which a recovery motion and its braking are checked; the bound
 #: between them (:func:`_between_bound`) costs at most half of it.
 STOP_CHECK_SPACING = 0.005
+#: A robot past the final goal and not turning back to it for this long (s) brakes and turns
+#: to face it (:meth:`_Run._overshot`).
+OVERSHOOT_TIME = 0.5
+#: A robot commanded slower than CREEP_SPEED x max_speed, turning slower than CREEP_YAW_RATE x
+#: max_yaw_rate, for CREEP_TIME s follows its global path (:meth:`_Run._creeping`).
+CREEP_SPEED = 0.1
+CREEP_YAW_RATE = 0.25
+CREEP_TIME = 4.0
 
 
 class _Finished(Exception):
@@ -291,6 +304,9 @@ class _Run:
         self.oscillation = OscillationDetector()
         self.standstill = StandstillDetector()
         self.circling = CirclingDetector(self.nav.stuck_distance)
+        self.past_goal = False  # the robot drove past the final goal (see _overshot)
+        self.overshoot_since: float | None = None  # since when it has not been turning back
+        self.creep_since: float | None = None  # since when the robot creeps (see _creeping)
         self.rec = TraceRecorder(self._trace_header(), record_samples)
         self.rec.trace.scan_geometry = scan
         self.local_obs = self._local_obstacles()
@@ -679,13 +695,22 @@ class _Run:
         """The recovery override's command if one is active, else the controller's."""
         if self.override is not None and self.t >= self.override.until:
             self.override = None
+        if self.override is not None and self.override.steer is not None:
+            aim = self.override.steer(self)
+            self.override = None if aim is None else replace(self.override, twist=aim)
         if self.override is not None:
             kind = self.override.kind
-            cmd, self.override = override_command(self.override, self.twist, self._limited,
-                                                  self._can_stop_safely)
+            turning = self.override.faces_subgoal
+            cmd, self.override = override_command(
+                self.override, self.twist, self._limited,
+                lambda c: self._can_stop_safely(c, c.omega if turning else 0.0))
             if self.override is None:
+                moving = cmd.v != 0.0 or cmd.omega != 0.0
                 self.rec.event(self.t, "recovery",
-                               f"{kind} stopped: it would hit a known obstacle")
+                               f"{kind} stopped: it would hit a known obstacle"
+                               + ("; braking to a stop" if moving else ""))
+                if moving:
+                    self.override = self._brake(cmd)
             return cmd, None
         final = bool(np.allclose(sub, self.goal))
         kwargs: dict[str, Any] = {"stop_at_goal": final} if self.stop_hint else {}
@@ -713,6 +738,15 @@ class _Run:
             return _remaining_length(rest, (float(sub[0]), float(sub[1])))
         return float(np.hypot(*(self.goal - sub)))
 
+    def _brake(self, cmd: Twist) -> Override:
+        """Brake to a standstill after ``cmd`` (an override that stopped for safety): the
+        stop its safety check found clear (:meth:`_can_stop_safely`), rather than handing a
+        moving robot back to a controller that may steer it elsewhere while it slows."""
+        lim = self.robot.limits
+        stop = max(abs(cmd.v) / lim.max_accel, abs(cmd.omega) / lim.max_delta_yaw_rate)
+        steps = 1 + math.ceil(stop / self.dt - 1e-9)
+        return Override("brake", Twist(0.0, 0.0), self.t + steps * self.dt - 1e-9)
+
     def _limited(self, twist: Twist, target: Twist) -> Twist:
         """Move ``twist`` towards ``target`` within one step of the acceleration limits."""
         lim = self.robot.limits
@@ -722,9 +756,11 @@ class _Run:
         w = float(np.clip(target.omega, twist.omega - dw, twist.omega + dw))
         return Twist(v, w)
 
-    def _can_stop_safely(self, cmd: Twist) -> bool:
+    def _can_stop_safely(self, cmd: Twist, turn: float = 0.0) -> bool:
         """Whether driving ``cmd`` for one step and then braking to a stop within the
         acceleration limits keeps the footprint clear of the obstacles the robot knows.
+        With ``turn`` (rad/s) the braking holds that yaw rate until the robot stands, then
+        stops turning: the motion of an override that brakes while it turns.
 
         Recovery behaviours (rotate, back up) bypass the controller, so they get this check
         instead: a rectangle turning in place sweeps its corners, a robot backing up cannot see
@@ -744,11 +780,13 @@ class _Run:
             ends.append(p.as_array())
             if tw.v == 0.0 and tw.omega == 0.0:
                 break
-            tw = self._limited(tw, Twist(0.0, 0.0))
+            tw = self._limited(tw, Twist(0.0, turn if tw.v != 0.0 else 0.0))
         margin = self.parts.safety_margin
         sampled = np.vstack(poses)
         swept = self.local_obs.clearance(sampled, robot)
         clear = min(float(swept.min()), _between_bound(sampled, swept, robot.footprint_radius))
+        if robot.shape == "circle":
+            clear = min(clear, _chord_clearance(sampled, swept, robot.radius))
         if not clear > margin and _escapes(sampled, swept, robot.footprint_radius):
             clear = math.inf  # inside the margin already, and never closer than now
         if self.movers is not None and len(self.moving):
@@ -824,6 +862,12 @@ class _Run:
         if circling and nav.recovery and not (no_progress or osc):
             self._break_orbit(tn)
             return
+        if self._overshot(tn) and nav.recovery and not (no_progress or osc):
+            self._face_subgoal(tn, "overshot: drove past the goal and is not turning back")
+            return
+        if self._creeping(cmd, tn) and nav.recovery and not (no_progress or osc):
+            self._unstick_creeping(tn)
+            return
         only_standing = (standing and nav.recovery and not (no_progress or osc)
                          and self._pinned())
         why = (" (standing still)" if only_standing
@@ -848,6 +892,47 @@ class _Run:
         self.oscillation.reset()
         self.standstill.reset()
         self.circling.reset()  # a turn in place is not an orbit
+        self.overshoot_since = self.creep_since = None
+
+    def _creeping(self, cmd: Twist, t: float) -> bool:
+        """Whether the robot has crept for ``CREEP_TIME`` s up to sim time ``t``: commanded
+        slower than ``CREEP_SPEED`` of max_speed and turning slower than ``CREEP_YAW_RATE`` of
+        max_yaw_rate, with a behaviour in the ladder to get it going (:meth:`_unstick`; never
+        with moving obstacles about: a robot slowed by them is waiting).
+
+        A DWA objective whose obstacle term over the whole horizon outweighs its speed term
+        creeps at a few cm/s towards an obstacle its path passes close by, and stops short;
+        the progress checker sees the last of that only after ``stuck_time`` s.
+        """
+        lim = self.robot.limits
+        slow = (abs(cmd.v) < CREEP_SPEED * lim.max_speed
+                and abs(cmd.omega) < CREEP_YAW_RATE * lim.max_yaw_rate)
+        if not (slow and self.movers is None and self._unstick() is not None):
+            self.creep_since = None
+            return False
+        if self.creep_since is None:
+            self.creep_since = t
+        return t - self.creep_since >= CREEP_TIME - 1e-9
+
+    def _unstick(self) -> Any | None:
+        """The ladder's behaviour for a creeping robot: ``follow_path`` with a global path,
+        ``plan_on_sensed`` without one (None when the scenario's ladder has neither)."""
+        want = "follow_path" if self.planner is not None else "plan_on_sensed"
+        return next((b for b in self.ladder.behaviours if b.name == want and applies(b, self)),
+                    None)
+
+    def _unstick_creeping(self, tn: float) -> None:
+        """The robot crept: start :meth:`_unstick`'s behaviour (outside the ladder's turn);
+        the progress checker keeps its reference, so the ladder still escalates when that
+        gets nowhere."""
+        self.creep_since = None
+        self.t = tn
+        behaviour = self._unstick()
+        self.rec.recoveries += 1
+        self.rec.event(tn, "recovery", f"{behaviour.name} (creeping: slower than "
+                                       f"{CREEP_SPEED * self.robot.limits.max_speed:g} m/s for "
+                                       f"{CREEP_TIME:g} s)")
+        self.override = behaviour.start(self)
 
     def _pinned(self) -> bool:
         """Whether the robot stands within :data:`PINNED_CLEARANCE` of an obstacle it knows."""
@@ -857,13 +942,49 @@ class _Run:
     def _break_orbit(self, tn: float) -> None:
         """The robot looped round without nearing its sub-goal: turn to face it (outside the
         ladder, which is for a robot that stopped making progress)."""
+        self._face_subgoal(tn, "circling: a full loop without nearing the sub-goal")
+
+    def _face_subgoal(self, tn: float, why: str) -> None:
+        """Brake and turn to face the sub-goal (:class:`FaceSubgoal`), recorded with ``why``."""
         self.circling.reset()
+        self.overshoot_since = None
         self.t = tn
         self.override = FaceSubgoal().start(self)
         if self.override is not None:
             self.rec.recoveries += 1
-            self.rec.event(tn, "recovery", "face_subgoal (circling: a full loop without "
-                                           "nearing the sub-goal)")
+            self.rec.event(tn, "recovery", f"face_subgoal ({why})")
+
+    def _overshot(self, t: float) -> bool:
+        """Whether the robot drove past the final goal and has not been turning back to it
+        for ``OVERSHOOT_TIME`` s up to sim time ``t``.
+
+        Past the goal: it fell behind (more than 90 degrees off the heading), outside the
+        goal tolerance, nearer than the turning diameter 2 v / max_yaw_rate, so no turn at
+        that speed brings the robot back to it without looping round
+        (:func:`~groundnav.control.dwa.pass_speed`'s turning limit for a goal abeam); the
+        robot stays past it while it is behind. Not turning back: at the current yaw rate,
+        turning the way it turns, facing the goal again would take longer than a full turn
+        at max_yaw_rate. A controller rewarded for speed then drives off and loops round at
+        a distance; intermediate sub-goals behind are pruned by the sub-goal manager instead.
+        """
+        lim, v, w = self.robot.limits, self.twist.v, self.twist.omega
+        dx, dy = self.goal[0] - self.pose.x, self.goal[1] - self.pose.y
+        d = math.hypot(dx, dy)
+        c, s = math.cos(self.pose.yaw), math.sin(self.pose.yaw)
+        if not (self.mgr.done and dx * c + dy * s < 0.0 and v > 0.0
+                and d > self.nav.goal_tolerance):
+            self.past_goal = False
+        elif d < 2.0 * v / lim.max_yaw_rate:
+            self.past_goal = True
+        bearing = math.atan2(c * dy - s * dx, dx * c + dy * s)
+        turn = abs(bearing) if bearing * w > 0.0 else 2.0 * math.pi - abs(bearing)
+        turning_back = turn < abs(w) * 2.0 * math.pi / lim.max_yaw_rate
+        if not self.past_goal or turning_back:
+            self.overshoot_since = None
+            return False
+        if self.overshoot_since is None:
+            self.overshoot_since = t
+        return t - self.overshoot_since >= OVERSHOOT_TIME - 1e-9
 
     # ------------------------------------------------------------------ RecoveryContext
     def subgoal(self) -> np.ndarray:
@@ -877,6 +998,41 @@ class _Run:
             return False
         self._adopt(new, self.k + 1)
         return True
+
+    def replan_with_clearance(self, margin: float) -> bool:
+        """Plan from the robot preferring ``margin`` m more inflation than the run's planner
+        (:class:`~groundnav.planning.factories.PreferClearance`, falling back to the plain
+        radius where the margin closes the way) and adopt the path; whether one was adopted
+        (never with the D* Lite replanner or a planner without a grid radius)."""
+        if self.path is None or self.replanner is not None:
+            return False
+        base = self.planner
+        if isinstance(base, PreferClearance):
+            base, margin = base.planner, base.margin + margin
+        if not hasattr(base, "robot_radius"):
+            return False
+        self.plan_work = 0
+        try:
+            path, work = plan_counted(PreferClearance(base, margin), self.grid, self.xy,
+                                      self.sc.goal)
+        except PlanningError as exc:
+            self.rec.event(self.t, "replan_failed", f"with {margin:g} m clearance: {exc}")
+            return False
+        self.rec.event(self.t, "replan", f"preferring {margin:g} m more clearance: new path of "
+                                         f"{path.cost:.2f} m ({work} nodes expanded)")
+        self._adopt(path, self.k + 1)
+        return True
+
+    @property
+    def controller_follows_path(self) -> bool:
+        return needs_path(self.controller)
+
+    def remaining_path(self) -> np.ndarray:
+        """The rest of the global path from the point of it nearest the robot (the goal
+        alone without a path)."""
+        if self.path is None:
+            return self.goal[None]
+        return _path_from(self.path.points, self.xy)
 
     def skip_subgoal(self) -> bool:
         skipped = self.mgr.skip()
@@ -966,6 +1122,22 @@ def _escapes(poses: np.ndarray, clear: np.ndarray, radius: float) -> bool:
         return bool(clear.size and clear[0] > 0.0)
     return bool(clear.min() >= clear[0] - ESCAPE_TOLERANCE
                 and _between_bound(poses, clear, radius) > 0.0)
+
+
+def _chord_clearance(poses: np.ndarray, clear: np.ndarray, radius: float) -> float:
+    """A lower bound (m) on the clearance of a disc of ``radius`` whose centre moves straight
+    between consecutive ``poses`` (M, 3) with clearances ``clear`` (M,) there.
+
+    Every obstacle point is at least r + c from both ends of a chord of length L (c the
+    smaller end clearance), so at least sqrt((r + c)^2 - (L/2)^2) from all of it: the
+    samples alone miss a graze between them (a braking turn past a point at 0.3 m/s).
+    """
+    if len(clear) < 2:
+        return float(clear.min()) if clear.size else math.inf
+    half = 0.5 * np.hypot(*np.diff(poses[:, :2], axis=0).T)
+    reach = radius + np.minimum(clear[:-1], clear[1:])
+    inside = np.sqrt(np.maximum(reach * reach - half * half, 0.0))
+    return float(np.min(np.where(reach > half, inside, 0.0)) - radius)
 
 
 def _path_blocked(inflated: OccupancyGrid, pts: np.ndarray) -> bool:
