@@ -106,3 +106,13 @@ def test_soak_workers_give_the_records_of_one_process(soak, capsys):
         return [r["pose_hash"] for r in json.loads(capsys.readouterr().out)["records"]]
 
     assert hashes("--workers", "2") == hashes()
+
+
+@pytest.mark.slow
+def test_an_override_that_cannot_brake_straight_hands_over_to_the_controller(soak):
+    # seed 0, episode 86 (0.89 x 0.55 m rectangle, fox1997): a turn-to-face override stopped
+    # for safety at 0.5 m/s, 0.41 m from a cylinder; braking straight needs 0.7 m, and the
+    # brake override drove into it. Now DWA takes over and its fallback finds a clear stop
+    record = soak.run_episode(0, 86)[0]
+    assert record["outcome"] == "reached", record["reason"]
+    assert record["min_clearance_checked"] > 0.0

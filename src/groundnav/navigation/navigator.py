@@ -706,12 +706,17 @@ class _Run:
                 lambda c: self._can_stop_safely(c, c.omega if turning else 0.0))
             if self.override is None:
                 moving = cmd.v != 0.0 or cmd.omega != 0.0
+                brake = moving and self._can_stop_safely(cmd)
                 self.rec.event(self.t, "recovery",
                                f"{kind} stopped: it would hit a known obstacle"
-                               + ("; braking to a stop" if moving else ""))
-                if moving:
+                               + ("; braking to a stop" if brake else
+                                  "; the controller takes over" if moving else ""))
+                if brake:
                     self.override = self._brake(cmd)
-            return cmd, None
+                if not moving or brake:
+                    return cmd, None
+            else:
+                return cmd, None
         final = bool(np.allclose(sub, self.goal))
         kwargs: dict[str, Any] = {"stop_at_goal": final} if self.stop_hint else {}
         if self.ahead_hint and not final:
@@ -739,9 +744,10 @@ class _Run:
         return float(np.hypot(*(self.goal - sub)))
 
     def _brake(self, cmd: Twist) -> Override:
-        """Brake to a standstill after ``cmd`` (an override that stopped for safety): the
-        stop its safety check found clear (:meth:`_can_stop_safely`), rather than handing a
-        moving robot back to a controller that may steer it elsewhere while it slows."""
+        """Brake to a standstill after ``cmd`` (an override that stopped for safety, when that
+        stop is clear: :meth:`_can_stop_safely`), rather than handing a moving robot back to
+        a controller that may steer it elsewhere while it slows. When braking straight is not
+        clear the controller takes over at once: its own fallback picks the clearest stop."""
         lim = self.robot.limits
         stop = max(abs(cmd.v) / lim.max_accel, abs(cmd.omega) / lim.max_delta_yaw_rate)
         steps = 1 + math.ceil(stop / self.dt - 1e-9)
@@ -888,7 +894,8 @@ class _Run:
         self.rec.event(tn, "recovery", behaviour.name + why)
         self.t = tn  # behaviours act at the end of this step
         self.override = behaviour.start(self)
-        self.progress.reset(self.xy, tn)
+        if not only_standing:  # an early start (pinned) keeps the reference, as creeping does
+            self.progress.reset(self.xy, tn)
         self.oscillation.reset()
         self.standstill.reset()
         self.circling.reset()  # a turn in place is not an orbit
