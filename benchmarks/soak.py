@@ -1,7 +1,7 @@
 """Seeded soak: random worlds run end to end, every trace re-checked independently.
 
 Usage: python benchmarks/soak.py --episodes 300 --seed 0 [--start 0] [--workers 2] [--json]
-[--dump DIR]
+[--dump DIR] [--no-stop-check]
 
 Episode ``i`` of seed ``S`` is a random square world of 10-30 m with border walls, known and
 unknown discs, known wall segments (``map.segments``) and unknown walls (rows of unknown
@@ -122,9 +122,12 @@ def _start_goal(rng: np.random.Generator, truth: np.ndarray, size: float, keep: 
     return start, goal
 
 
-def run_episode(seed: int, index: int) -> tuple[dict, dict]:
-    """Run and re-check one episode; returns (record, scenario dict)."""
+def run_episode(seed: int, index: int, stop_check: bool = True) -> tuple[dict, dict]:
+    """Run and re-check one episode; returns (record, scenario dict). ``stop_check`` False
+    runs the classic DWA admissibility (``local_planner.stop_check: false``) in the same world."""
     data, truth, fp = make_episode(seed, index)
+    if not stop_check:
+        data["local_planner"]["stop_check"] = False
     scenario = validate_dict(data, source=data["name"])
     t0 = time.perf_counter()
     trace = groundnav.run(scenario)
@@ -220,6 +223,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", action="store_true", help="print every record and the summary")
     ap.add_argument("--dump", type=Path, help="write flagged episodes' scenarios here (YAML)")
     ap.add_argument("--workers", type=int, default=1, help="processes (default 1)")
+    ap.add_argument("--no-stop-check", action="store_true",
+                    help="the classic DWA admissibility (local_planner.stop_check: false)")
     args = ap.parse_args(argv)
     if args.episodes < 1 or args.start < 0:
         ap.error(f"--episodes must be >= 1 and --start >= 0, got {args.episodes}, {args.start}")
@@ -228,8 +233,10 @@ def main(argv: list[str] | None = None) -> int:
     records = []
     indices = range(args.start, args.start + args.episodes)
     with ProcessPoolExecutor(args.workers) if args.workers > 1 else nullcontext() as pool:
-        runs = (pool.map(_episode, [args.seed] * len(indices), indices, chunksize=4)
-                if pool is not None else (run_episode(args.seed, i) for i in indices))
+        stop = [not args.no_stop_check] * len(indices)
+        runs = (pool.map(run_episode, [args.seed] * len(indices), indices, stop, chunksize=4)
+                if pool is not None else map(run_episode, [args.seed] * len(indices), indices,
+                                             stop))
         for index, (record, data) in zip(indices, runs, strict=True):
             _report(args, index, record, data, records)
     summary = summarise(records)
@@ -240,11 +247,6 @@ def main(argv: list[str] | None = None) -> int:
     else:
         print(json.dumps(summary, indent=1))
     return 0
-
-
-def _episode(seed: int, index: int) -> tuple[dict, dict]:
-    """``run_episode`` for a worker process (module level, so it pickles)."""
-    return run_episode(seed, index)
 
 
 def _report(args: argparse.Namespace, index: int, record: dict, data: dict,
