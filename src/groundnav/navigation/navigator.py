@@ -303,6 +303,7 @@ class _Run:
         self.progress = ProgressChecker(self.nav.stuck_distance, self.nav.stuck_time)
         self.oscillation = OscillationDetector()
         self.standstill = StandstillDetector()
+        self.pinned_early = False  # a pinned robot's early rung was taken since last progress
         self.circling = CirclingDetector(self.nav.stuck_distance)
         self.past_goal = False  # the robot drove past the final goal (see _overshot)
         self.overshoot_since: float | None = None  # since when it has not been turning back
@@ -863,6 +864,7 @@ class _Run:
         no_progress = self.progress.stuck(self.xy, tn)
         if self.progress.progressed:
             self.ladder.reset()
+            self.pinned_early = False
         standing = self.standstill.update(tn, cmd.v, cmd.omega)
         circling = self.circling.update(self.xy, self.pose.yaw, self.mgr.current(), self.goal)
         if circling and nav.recovery and not (no_progress or osc):
@@ -875,7 +877,7 @@ class _Run:
             self._unstick_creeping(tn)
             return
         only_standing = (standing and nav.recovery and not (no_progress or osc)
-                         and self._pinned())
+                         and not self.pinned_early and self._pinned())
         why = (" (standing still)" if only_standing
                else " (oscillation)" if osc else " (no progress)")
         if not (no_progress or osc or only_standing):
@@ -894,7 +896,9 @@ class _Run:
         self.rec.event(tn, "recovery", behaviour.name + why)
         self.t = tn  # behaviours act at the end of this step
         self.override = behaviour.start(self)
-        if not only_standing:  # an early start (pinned) keeps the reference, as creeping does
+        if only_standing:  # once per stall: the ladder's later rungs wait for stuck_time
+            self.pinned_early = True
+        else:  # an early start (pinned) keeps the reference, as creeping does
             self.progress.reset(self.xy, tn)
         self.oscillation.reset()
         self.standstill.reset()
