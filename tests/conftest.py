@@ -22,3 +22,16 @@ def shared_data() -> Path:
         pytest.skip(f"benchmark data not found ({where}); set {ENV_VAR} or put it in "
                     "../shared/data beside the checkout")
     return SHARED_DATA
+
+
+@pytest.fixture(scope="module")
+def soak(request):
+    """The seeded soak module (benchmarks/soak.py), imported from the benchmarks folder."""
+    import sys
+
+    bench = str(Path(__file__).resolve().parents[1] / "benchmarks")
+    sys.path.insert(0, bench)
+    request.addfinalizer(lambda: sys.path.remove(bench))
+    import soak
+
+    return soak

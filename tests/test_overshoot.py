@@ -9,8 +9,6 @@ speed term won, so the robot drove off and looped round at a distance for the re
 from __future__ import annotations
 
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,7 +19,6 @@ from groundnav.navigation.recovery import Override, override_command
 from groundnav.scenarios.scenario import validate_dict
 from groundnav.sim.trace import Outcome
 
-BENCH = Path(__file__).resolve().parents[1] / "benchmarks"
 MAX_ACCEL = 0.2  # m/s^2, the robot default
 MAX_YAW_RATE = math.radians(40.0)  # rad/s, the robot default
 
@@ -89,15 +86,6 @@ def test_a_braking_turn_that_would_hit_brakes_along_the_current_turn() -> None:
     # an override that does not brake while turning stops instead
     plain = Override("face_subgoal", Twist(0.0, -0.5), until=9.0)
     assert override_command(plain, now, limited, keeps_turning_left)[1] is None
-
-
-@pytest.fixture(scope="module")
-def soak(request):
-    sys.path.insert(0, str(BENCH))
-    request.addfinalizer(lambda: sys.path.remove(str(BENCH)))
-    import soak
-
-    return soak
 
 
 @pytest.mark.slow

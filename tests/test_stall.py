@@ -13,8 +13,6 @@ on the sensed map when it has none.
 from __future__ import annotations
 
 import math
-import sys
-from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -26,7 +24,6 @@ from groundnav.navigation.recovery import FollowPath
 from groundnav.scenarios.scenario import validate_dict
 from groundnav.sim.trace import Outcome
 
-BENCH = Path(__file__).resolve().parents[1] / "benchmarks"
 LIMITS = SimpleNamespace(max_speed=1.0, max_yaw_rate=0.7, max_delta_yaw_rate=0.7,
                          max_accel=0.2)
 
@@ -130,15 +127,6 @@ def test_a_creeping_controller_is_carried_along_its_path_through_the_gap() -> No
     xy = (p[:-1, None] + f * (p[1:, None] - p[:-1, None])).reshape(-1, 2)
     assert min(float(_segment_distance(xy, w).min()) for w in walls) > 0.3 - 5e-3
     assert trace.metrics.collisions == 0
-
-
-@pytest.fixture(scope="module")
-def soak(request):
-    sys.path.insert(0, str(BENCH))
-    request.addfinalizer(lambda: sys.path.remove(str(BENCH)))
-    import soak
-
-    return soak
 
 
 @pytest.mark.slow
