@@ -303,7 +303,7 @@ class _Run:
         self.progress = ProgressChecker(self.nav.stuck_distance, self.nav.stuck_time)
         self.oscillation = OscillationDetector()
         self.standstill = StandstillDetector()
-        self.pinned_early = False  # a pinned robot's early rung was taken since last progress
+        self.pinned_early = False  # a pinned robot took early rungs since the last progress
         self.circling = CirclingDetector(self.nav.stuck_distance)
         self.past_goal = False  # the robot drove past the final goal (see _overshot)
         self.overshoot_since: float | None = None  # since when it has not been turning back
@@ -876,8 +876,9 @@ class _Run:
         if self._creeping(cmd, tn) and nav.recovery and not (no_progress or osc):
             self._unstick_creeping(tn)
             return
+        # not for a controller that tracks the path itself (RPP): it stops to wait on purpose
         only_standing = (standing and nav.recovery and not (no_progress or osc)
-                         and not self.pinned_early and self._pinned())
+                         and not self.controller_follows_path and self._pinned())
         why = (" (standing still)" if only_standing
                else " (oscillation)" if osc else " (no progress)")
         if not (no_progress or osc or only_standing):
@@ -888,6 +889,11 @@ class _Run:
         behaviour = self.ladder.next(self)
         if behaviour is None and only_standing:
             return  # every recovery tried: the progress check decides when the run is stuck
+        if behaviour is None and self.pinned_early:
+            # rungs taken early (pinned) used the ladder up before stuck_time: one more round
+            self.pinned_early = False
+            self.ladder.reset()
+            behaviour = self.ladder.next(self)
         if behaviour is None:
             raise _Finished(Outcome.STUCK, f"{stalled} after every recovery "
                                            f"({', '.join(self.ladder.names_for(self))})"
@@ -896,9 +902,9 @@ class _Run:
         self.rec.event(tn, "recovery", behaviour.name + why)
         self.t = tn  # behaviours act at the end of this step
         self.override = behaviour.start(self)
-        if only_standing:  # once per stall: the ladder's later rungs wait for stuck_time
+        if only_standing:  # an early start (pinned) keeps the reference, as creeping does
             self.pinned_early = True
-        else:  # an early start (pinned) keeps the reference, as creeping does
+        else:
             self.progress.reset(self.xy, tn)
         self.oscillation.reset()
         self.standstill.reset()
