@@ -426,33 +426,10 @@ class DWAPlanner:
                 chosen, reason = self._first_safe_stop(ctx, obs, traj, steps, cost,
                                                        chosen, reason)
                 admissible = np.isfinite(cost)
-        if admissible.any():
-            pass  # the choice stands
-        elif (static_clear is not min_clear
-              and (free := static_clear > win.safety_margin).any()):
-            # only the moving obstacles' predictions rule everything out: braking in their way
-            # lets them run into the robot, so take the statically safe motion that keeps
-            # the most predicted clearance (evasion)
+        if not admissible.any():
             stopped = True
-            chosen = int(np.flatnonzero(free)[np.argmax(min_clear[free])])
-            reason = (
-                "no admissible trajectory against the predicted moving obstacles: evading "
-                f"(v={samples[chosen, 0]:.3g} m/s, omega={samples[chosen, 1]:.3g} rad/s, "
-                f"predicted clearance {min_clear[chosen]:.3g} m)"
-            )
-        else:
-            stopped = True
-            stop_clear = self._stop_clearance(obs, state, traj, samples, steps)
-            if np.isfinite(stop_clear).any():
-                # the stop itself, not the held arc, is what must keep clear
-                chosen = self._safest_stop(samples, stop_clear, win.safety_margin)
-            else:
-                chosen = self._safest_stop(samples, min_clear)
-            reason = (
-                "no admissible trajectory: commanding the strongest deceleration "
-                f"(v={samples[chosen, 0]:.3g} m/s, omega={samples[chosen, 1]:.3g} rad/s) with "
-                f"the most clearance ({min_clear[chosen]:.3g} m)"
-            )
+            chosen, reason = self._nothing_admissible(obs, state, traj, samples, steps,
+                                                      min_clear, static_clear)
         v, w = samples[chosen]
         cmd = Twist(float(v), float(w))
         for c in self.critics:
@@ -536,6 +513,31 @@ class DWAPlanner:
         if steps is not None:
             tail_clear = np.where(steps < traj.shape[1], np.inf, tail_clear)
         return np.minimum(min_clear, tail_clear)
+    def _nothing_admissible(self, obs: Any, state: np.ndarray, traj: np.ndarray,
+                            samples: np.ndarray, steps: np.ndarray | None,
+                            min_clear: np.ndarray, static_clear: np.ndarray) -> tuple[int, str]:
+        """The sample to command when none is admissible, and why: an evasion when only the
+        moving obstacles' predictions rule everything out, else the safest stop."""
+        margin = self.config.window.safety_margin
+        if static_clear is not min_clear and (free := static_clear > margin).any():
+            # braking in the movers' way lets them run into the robot: take the statically
+            # safe motion that keeps the most predicted clearance (evasion)
+            chosen = int(np.flatnonzero(free)[np.argmax(min_clear[free])])
+            return chosen, (
+                "no admissible trajectory against the predicted moving obstacles: evading "
+                f"(v={samples[chosen, 0]:.3g} m/s, omega={samples[chosen, 1]:.3g} rad/s, "
+                f"predicted clearance {min_clear[chosen]:.3g} m)")
+        stop_clear = self._stop_clearance(obs, state, traj, samples, steps)
+        if np.isfinite(stop_clear).any():
+            # the stop itself, not the held arc, is what must keep clear
+            chosen = self._safest_stop(samples, stop_clear, margin)
+        else:
+            chosen = self._safest_stop(samples, min_clear)
+        return chosen, (
+            "no admissible trajectory: commanding the strongest deceleration "
+            f"(v={samples[chosen, 0]:.3g} m/s, omega={samples[chosen, 1]:.3g} rad/s) with "
+            f"the most clearance ({min_clear[chosen]:.3g} m)")
+
     def _select(self, ctx: CriticContext, cost: np.ndarray) -> tuple[int, str]:
         """The argmin of ``cost`` as the selectors revise it, and why."""
         chosen, reason = int(np.argmin(cost)), "best admissible trajectory"
