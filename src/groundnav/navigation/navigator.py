@@ -28,7 +28,9 @@ sequence of small steps of :class:`_Run`:
    loop without nearing the sub-goal (orbiting), or driving past the final goal without
    turning back (overshooting), brakes and turns the robot to face it; creeping for
    ``CREEP_TIME`` s starts the ladder's ``follow_path`` (``plan_on_sensed`` without a global
-   path) at once. An override that has to stop for safety brakes to a standstill first.
+   path) at once; standing still within ``PINNED_CLEARANCE`` of an obstacle (it braked
+   against it) takes the next rung at once. An override that has to stop for safety brakes to
+   a standstill when that stop is clear, else the controller takes over.
 
 The run ends when the goal is within ``goal_tolerance`` (reached), on collision, at ``max_time``
 (timeout), when the recovery ladder is exhausted (stuck) or when no global path exists
