@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from groundnav.geometry import Twist
-from groundnav.navigation.navigator import Navigator, _escapes
+from groundnav.navigation.navigator import Navigator, _escapes, _motion_bound
 from groundnav.scenarios.scenario import validate_dict
 
 MARGIN = 0.05
@@ -53,23 +53,52 @@ def test_outside_the_margin_the_margin_rule_is_unchanged() -> None:
     assert not run._can_stop_safely(Twist(0.9, 0.0))
 
 
+def _escapes_disc(poses: np.ndarray, clear: np.ndarray, radius: float) -> bool:
+    return _escapes(clear, _motion_bound(poses, clear, "circle", radius))
+
+
 def test_escapes_refuses_a_dip_between_samples() -> None:
-    radius = 0.2  # a circle's footprint radius
+    radius = 0.2  # a disc
     poses = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
-    # both ends 0.03 m clear, but 1 m apart: the clearance between them is only known to be
-    # >= (0.03 + 0.03 - 1) / 2 < 0, so the motion might pass through an obstacle
-    assert not _escapes(poses, np.array([0.03, 0.03]), radius)
+    # both ends 0.03 m clear, but 1 m apart: a point 0.23 m from both ends may lie on the
+    # chord between them, so the motion might pass through an obstacle
+    assert not _escapes_disc(poses, np.array([0.03, 0.03]), radius)
     fine = np.column_stack([np.linspace(0.0, -0.05, 6), np.zeros(6), np.zeros(6)])
-    assert _escapes(fine, np.linspace(0.03, 0.08, 6), radius)
-    assert not _escapes(fine, np.linspace(0.03, 0.0, 6), radius)  # closes in: touches
+    assert _escapes_disc(fine, np.linspace(0.03, 0.08, 6), radius)
+    assert not _escapes_disc(fine, np.linspace(0.03, 0.0, 6), radius)  # closes in: touches
 
 
 @pytest.mark.parametrize("turn", [0.1, 0.2])
 def test_escapes_counts_the_corner_sweep_of_a_turn(turn: float) -> None:
-    # a turn of `turn` rad moves a corner 0.32 * turn m; with 0.01 m of clearance at both ends
-    # that is only safe when 0.02 > 0.32 * turn
+    # a rectangle's turn of `turn` rad moves a corner 0.32 * turn m; with 0.01 m of clearance
+    # at both ends that is only safe when 0.02 > 0.32 * turn
     poses = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, turn]])
-    assert _escapes(poses, np.array([0.01, 0.01]), 0.32) == (0.02 > 0.32 * turn)
+    clear = np.array([0.01, 0.01])
+    assert _escapes(clear, _motion_bound(poses, clear, "rectangle", 0.32)) == (0.02 > 0.32 * turn)
+
+
+@pytest.mark.parametrize("turn", [0.1, 1.0, 3.0])
+def test_a_disc_turning_in_place_keeps_its_clearance(turn: float) -> None:
+    # a disc's boundary does not move when it turns in place: 1 mm of clearance stays 1 mm
+    poses = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, turn]])
+    clear = np.array([0.001, 0.001])
+    assert _motion_bound(poses, clear, "circle", 0.3) == pytest.approx(0.001)
+    assert _escapes(clear, _motion_bound(poses, clear, "circle", 0.3))
+
+
+def test_the_disc_bound_holds_on_an_arc_between_samples() -> None:
+    # a disc of 0.3 m whose centre runs a quarter circle of radius 1 about the origin, sampled
+    # only at its ends; a point obstacle just outside the disc at the arc's middle (the
+    # centre passes (cos 45, sin 45)), not near either end: the bound must not exceed the true
+    # clearance there, which the chord alone (farther from that point than the arc) overstates
+    mid = np.array([math.cos(math.pi / 4), math.sin(math.pi / 4)])
+    point = mid * (1.0 + 0.3 + 0.01)  # 0.01 m outside the disc at the arc's middle
+    poses = np.array([[1.0, 0.0, math.pi / 2], [0.0, 1.0, math.pi]])
+    ends = np.hypot(*(poses[:, :2] - point).T) - 0.3
+    true_min = min(np.hypot(*(np.column_stack([np.cos(a), np.sin(a)]) - point).T).min() - 0.3
+                   for a in [np.linspace(0.0, math.pi / 2, 10001)])
+    assert true_min == pytest.approx(0.01, abs=1e-6)
+    assert _motion_bound(poses, ends, "circle", 0.3) <= true_min + 1e-12
 
 
 def _corner_run(theta: float, inside: float):

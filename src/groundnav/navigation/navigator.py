@@ -106,7 +106,7 @@ ESCAPE_TOLERANCE = 1e-6
 #: objective scores standing best, so recovery starts at once instead of after ``stuck_time``.
 PINNED_CLEARANCE = 0.05
 #: Spacing (m) of the poses at which a recovery motion and its braking are checked; the bound
-#: between them (:func:`_between_bound`) costs at most half of it.
+#: between them (:func:`_motion_bound`) costs at most half of it.
 STOP_CHECK_SPACING = 0.005
 #: A robot past the final goal and not turning back to it for this long (s) brakes and turns
 #: to face it (:meth:`_Run._overshot`).
@@ -793,10 +793,8 @@ class _Run:
         margin = self.parts.safety_margin
         sampled = np.vstack(poses)
         swept = self.local_obs.clearance(sampled, robot)
-        clear = min(float(swept.min()), _between_bound(sampled, swept, robot.footprint_radius))
-        if robot.shape == "circle":
-            clear = min(clear, _chord_clearance(sampled, swept, robot.radius))
-        if not clear > margin and _escapes(sampled, swept, robot.footprint_radius):
+        clear = _motion_bound(sampled, swept, robot.shape, robot.footprint_radius)
+        if not clear > margin and _escapes(swept, clear):
             clear = math.inf  # inside the margin already, and never closer than now
         if self.movers is not None and len(self.moving):
             # the tracked movers too, each step at its time (recoveries bypass the controller)
@@ -1116,6 +1114,17 @@ class _Run:
         return int(forget.size)
 
 
+def _motion_bound(poses: np.ndarray, clear: np.ndarray, shape: str, radius: float) -> float:
+    """Lower bound (m) on the footprint's clearance over a motion sampled at ``poses`` (M, 3)
+    with clearances ``clear`` (M,) there: one bound per footprint. A disc (``radius`` its
+    radius) by :func:`_chord_clearance`, where turning costs nothing (it does not move a disc's
+    boundary), so a disc touching an obstacle may still turn in place; any other footprint
+    (``radius`` its circumradius) by :func:`_between_bound`, where it does."""
+    if shape == "circle":
+        return _chord_clearance(poses, clear, radius)
+    return min(float(clear.min()), _between_bound(poses, clear, radius))
+
+
 def _between_bound(poses: np.ndarray, clear: np.ndarray, radius: float) -> float:
     """Lower bound (m) on the clearance between consecutive sampled poses (M, 3) whose
     clearances are ``clear`` (M,): clearance is 1-Lipschitz in how far any footprint point
@@ -1129,34 +1138,33 @@ def _between_bound(poses: np.ndarray, clear: np.ndarray, radius: float) -> float
     return float((0.5 * (clear[:-1] + clear[1:] - moved)).min())
 
 
-def _escapes(poses: np.ndarray, clear: np.ndarray, radius: float) -> bool:
-    """Whether a motion sampled at ``poses`` (M, 3) with footprint clearances ``clear`` (M,)
-    never comes closer to an obstacle than its first pose, and never touches one in between.
-
-    Clearance is 1-Lipschitz in how far any footprint point moves; between two samples that is
-    at most the translation plus ``radius`` (the circumradius) times the turn, so the clearance
-    there is at least the mean of the two ends' less half of that displacement.
-    """
-    if len(clear) < 2:
-        return bool(clear.size and clear[0] > 0.0)
-    return bool(clear.min() >= clear[0] - ESCAPE_TOLERANCE
-                and _between_bound(poses, clear, radius) > 0.0)
+def _escapes(clear: np.ndarray, bound: float) -> bool:
+    """Whether a motion whose sampled footprint clearances are ``clear`` (M,) and whose
+    clearance between samples is at least ``bound`` (:func:`_motion_bound`) never comes
+    closer to an obstacle than its first pose, and never touches one in between."""
+    if not clear.size:
+        return False
+    return bool(clear.min() >= clear[0] - ESCAPE_TOLERANCE and bound > 0.0)
 
 
 def _chord_clearance(poses: np.ndarray, clear: np.ndarray, radius: float) -> float:
-    """A lower bound (m) on the clearance of a disc of ``radius`` whose centre moves straight
-    between consecutive ``poses`` (M, 3) with clearances ``clear`` (M,) there.
+    """A lower bound (m) on the clearance of a disc of ``radius`` whose centre moves along a
+    circular arc (or straight) between consecutive ``poses`` (M, 3) with clearances ``clear``
+    (M,) there.
 
     Every obstacle point is at least r + c from both ends of a chord of length L (c the
-    smaller end clearance), so at least sqrt((r + c)^2 - (L/2)^2) from all of it: the
-    samples alone miss a graze between them (a braking turn past a point at 0.3 m/s).
+    smaller end clearance), so at least sqrt((r + c)^2 - (L/2)^2) from all of it; an arc that
+    turns by dθ strays at most its sagitta (L/2) tan(|dθ|/4) from its chord. The samples alone
+    miss a graze between them (a braking turn past a point at 0.3 m/s).
     """
     if len(clear) < 2:
         return float(clear.min()) if clear.size else math.inf
-    half = 0.5 * np.hypot(*np.diff(poses[:, :2], axis=0).T)
+    step = np.diff(poses, axis=0)
+    half = 0.5 * np.hypot(step[:, 0], step[:, 1])
+    sagitta = half * np.tan(0.25 * np.abs(wrap_angle(step[:, 2])))
     reach = radius + np.minimum(clear[:-1], clear[1:])
     inside = np.sqrt(np.maximum(reach * reach - half * half, 0.0))
-    return float(np.min(np.where(reach > half, inside, 0.0)) - radius)
+    return float(np.min(np.where(reach > half, inside - sagitta, 0.0)) - radius)
 
 
 def _path_blocked(inflated: OccupancyGrid, pts: np.ndarray) -> bool:

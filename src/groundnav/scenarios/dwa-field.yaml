@@ -10,7 +10,7 @@ start: [0.0, 0.0, 0.39269908169872414]   # yaw = pi/8
 goal: [10.0, 10.0]
 robot: {shape: circle, radius: 1.0, max_speed: 1.0, min_speed: -0.5, max_yaw_rate_deg: 40,
         max_accel: 0.2, max_delta_yaw_rate_deg: 40}
-global_planner: {type: none}
+global_planner: {type: none, inflation_margin: 0.0}
 # the classic DWA (PythonRobotics, Fox et al.): admissibility checks the horizon only
 local_planner: {type: dwa, objective: pythonrobotics, v_resolution: 0.01,
                 yaw_rate_resolution_deg: 0.1, dt: 0.1, predict_time: 3.0,

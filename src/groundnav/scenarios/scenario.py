@@ -200,7 +200,11 @@ class GlobalPlannerSpec(BaseModel):
 
     ``inflation_margin`` (m) is extra clearance the planner prefers beyond the footprint: paths
     are planned on the grid inflated by footprint + margin, falling back to the footprint alone
-    when that leaves no path (a gap narrower than the margin is still usable). ``weight`` is at
+    when that leaves no path (a gap narrower than the margin is still usable). The default
+    0.15 m keeps paths off the obstacles they pass where there is room, as a ROS costmap's
+    inflation does: a path planned at the footprint alone grazes them, and a local planner
+    that follows it closely drives into contact; the classic scenarios (two-walls, dwa-field,
+    subgoal-12x12) set 0, planning at the footprint as the classic exercises do. ``weight`` is at
     most 100, ``inflation_margin`` at most 100 m. ``smooth`` shortcuts and smooths the planned
     path keeping the planning radius plus ``inflation_margin`` from the obstacle cells
     (:mod:`groundnav.planning.smoothing`); off by default.
@@ -221,7 +225,7 @@ class GlobalPlannerSpec(BaseModel):
     weight: float = Field(1.0, ge=0)
     connectivity: Literal[4, 8] = 8
     corner_cutting: bool = False
-    inflation_margin: float = Field(0.0, ge=0, le=MAX_SIZE, description="m, up to 100")
+    inflation_margin: float = Field(0.15, ge=0, le=MAX_SIZE, description="m, up to 100")
     cost_weight: float = Field(0.0, ge=0, le=MAX_GAIN, description="0 .. 1e6")
     neutral_cost: float = Field(50.0, gt=0, le=MAX_GAIN, description="> 0, up to 1e6")
     inflation_radius: float = Field(0.55, ge=0, le=MAX_SIZE, description="m, up to 100")

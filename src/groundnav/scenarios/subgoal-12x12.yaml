@@ -14,7 +14,7 @@ start: [1.0, 1.0, 0.0]
 goal: [8.0, 8.0]
 robot: {shape: circle, radius: 0.5, max_speed: 1.0, min_speed: -0.5, max_yaw_rate_deg: 40,
         max_accel: 0.2, max_delta_yaw_rate_deg: 40}
-global_planner: {type: dijkstra}
+global_planner: {type: dijkstra, inflation_margin: 0.0}
 # the classic DWA (PythonRobotics, Fox et al.): admissibility checks the horizon only
 local_planner: {type: dwa, objective: pythonrobotics, v_resolution: 0.01,
                 yaw_rate_resolution_deg: 0.5, dt: 0.1, predict_time: 3.0,
