@@ -38,19 +38,21 @@ def _ctx(pose: Pose, path: np.ndarray) -> SimpleNamespace:
 
 
 def test_follow_path_steers_on_the_pure_pursuit_arc() -> None:
-    # the path runs parallel to the heading, 0.3 m to the left; the point 0.6 m along it
-    # (from its first point, level with the robot) is at (0.6, 0.3): the arc through it has
-    # curvature 2 y / l^2 = 0.6 / 0.45
+    # the path runs parallel to the heading, 0.3 m to the left; pure pursuit (Coulter 1992)
+    # aims where it meets the circle of the 0.6 m look-ahead round the robot, at
+    # (sqrt(0.6^2 - 0.3^2), 0.3): the arc through it has curvature 2 y / l^2 = 0.6 / 0.36
     path = np.array([[0.0, 0.3], [5.0, 0.3]])
     twist = FollowPath().steer(_ctx(Pose(0.0, 0.0, 0.0), path), origin=(0.0, 0.0))
     assert twist.v == pytest.approx(0.3)
-    assert twist.omega == pytest.approx(0.3 * 0.6 / 0.45)
-    # a 0.4 m look-ahead: curvature 0.6 / 0.25 = 2.4 needs 0.72 rad/s at 0.3 m/s, more than
-    # the 0.7 there is: slower on the same arc
-    tight = FollowPath(lookahead=0.4).steer(_ctx(Pose(0.0, 0.0, 0.0), path), (0.0, 0.0))
+    assert twist.omega == pytest.approx(0.3 * 0.6 / 0.36)
+    # a 0.45 m look-ahead (the target 41.8 degrees off the heading, inside turn_in_place):
+    # curvature 0.6 / 0.2025 needs 0.89 rad/s at 0.3 m/s, more than the 0.7 there is:
+    # slower on the same arc
+    tight = FollowPath(lookahead=0.45).steer(_ctx(Pose(0.0, 0.0, 0.0), path), (0.0, 0.0))
     assert tight.omega == pytest.approx(LIMITS.max_yaw_rate)
-    assert tight.v == pytest.approx(LIMITS.max_yaw_rate / 2.4)
-    # 0.2 m: the point is 56 degrees off the heading, past the 45 of turn_in_place
+    assert tight.v == pytest.approx(LIMITS.max_yaw_rate / (0.6 / 0.2025))
+    # 0.2 m: the circle does not reach the path; the target is its nearest point, 90 degrees
+    # off the heading, past the 45 of turn_in_place
     turn = FollowPath(lookahead=0.2).steer(_ctx(Pose(0.0, 0.0, 0.0), path), (0.0, 0.0))
     assert turn.v == 0.0 and turn.omega > 0.0
 

@@ -111,8 +111,9 @@ STOP_CHECK_SPACING = 0.005
 #: A robot past the final goal and not turning back to it for this long (s) brakes and turns
 #: to face it (:meth:`_Run._overshot`).
 OVERSHOOT_TIME = 0.5
-#: A robot commanded slower than CREEP_SPEED x max_speed, turning slower than CREEP_YAW_RATE x
-#: max_yaw_rate, for CREEP_TIME s follows its global path (:meth:`_Run._creeping`).
+#: A robot commanded no faster than CREEP_SPEED x max_speed, turning no faster than
+#: CREEP_YAW_RATE x max_yaw_rate, for CREEP_TIME s follows its global path
+#: (:meth:`_Run._creeping`).
 CREEP_SPEED = 0.1
 CREEP_YAW_RATE = 0.25
 CREEP_TIME = 4.0
@@ -309,7 +310,9 @@ class _Run:
         self.circling = CirclingDetector(self.nav.stuck_distance)
         self.past_goal = False  # the robot drove past the final goal (see _overshot)
         self.overshoot_since: float | None = None  # since when it has not been turning back
-        self.creep_since: float | None = None  # since when the robot creeps (see _creeping)
+        lim = self.robot.limits
+        self.creep = StandstillDetector(CREEP_TIME, CREEP_SPEED * lim.max_speed,
+                                        CREEP_YAW_RATE * lim.max_yaw_rate)  # see _creeping
         self.rec = TraceRecorder(self._trace_header(), record_samples)
         self.rec.trace.scan_geometry = scan
         self.local_obs = self._local_obstacles()
@@ -909,27 +912,24 @@ class _Run:
         self.oscillation.reset()
         self.standstill.reset()
         self.circling.reset()  # a turn in place is not an orbit
-        self.overshoot_since = self.creep_since = None
+        self.creep.reset()
+        self.overshoot_since = None
 
     def _creeping(self, cmd: Twist, t: float) -> bool:
         """Whether the robot has crept for ``CREEP_TIME`` s up to sim time ``t``: commanded
-        slower than ``CREEP_SPEED`` of max_speed and turning slower than ``CREEP_YAW_RATE`` of
-        max_yaw_rate, with a behaviour in the ladder to get it going (:meth:`_unstick`; never
-        with moving obstacles about: a robot slowed by them is waiting).
+        no faster than ``CREEP_SPEED`` of max_speed and turning no faster than
+        ``CREEP_YAW_RATE`` of max_yaw_rate (the standstill timer at those bounds), with a
+        behaviour in the ladder to get it going (:meth:`_unstick`; never with moving obstacles
+        about: a robot slowed by them is waiting).
 
         A DWA objective whose obstacle term over the whole horizon outweighs its speed term
         creeps at a few cm/s towards an obstacle its path passes close by, and stops short;
         the progress checker sees the last of that only after ``stuck_time`` s.
         """
-        lim = self.robot.limits
-        slow = (abs(cmd.v) < CREEP_SPEED * lim.max_speed
-                and abs(cmd.omega) < CREEP_YAW_RATE * lim.max_yaw_rate)
-        if not (slow and self.movers is None and self._unstick() is not None):
-            self.creep_since = None
+        if self.movers is not None or self._unstick() is None:
+            self.creep.reset()
             return False
-        if self.creep_since is None:
-            self.creep_since = t
-        return t - self.creep_since >= CREEP_TIME - 1e-9
+        return self.creep.update(t, cmd.v, cmd.omega)
 
     def _unstick(self) -> Any | None:
         """The ladder's behaviour for a creeping robot: ``follow_path`` with a global path,
@@ -942,7 +942,7 @@ class _Run:
         """The robot crept: start :meth:`_unstick`'s behaviour (outside the ladder's turn);
         the progress checker keeps its reference, so the ladder still escalates when that
         gets nowhere."""
-        self.creep_since = None
+        self.creep.reset()
         self.t = tn
         behaviour = self._unstick()
         self.rec.recoveries += 1

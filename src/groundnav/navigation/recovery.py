@@ -20,6 +20,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from groundnav.control.rpp import carrot_point
 from groundnav.geometry import Pose, Twist, wrap_angle
 from groundnav.registry import DEFAULT_RECOVERIES, RECOVERIES
 from groundnav.robot import RobotModel
@@ -89,7 +90,8 @@ class StandstillDetector:
     """Standing still when every command of the last ``period`` s had |v| <= ``speed`` and
     |omega| <= ``yaw_rate``: the controller itself has given up (a robot that braked against
     an obstacle it must back away from, whose objective scores standing best), so recovery
-    need not wait for the ``stuck_time`` progress check.
+    need not wait for the ``stuck_time`` progress check. With a higher ``speed`` and a longer
+    ``period`` the same timer tells a robot that creeps (the navigator's creeping trigger).
 
     Examples
     --------
@@ -110,8 +112,8 @@ class StandstillDetector:
         self._since = None
 
     def update(self, t: float, v: float, omega: float) -> bool:
-        """Record the command of sim time ``t`` (s) and say whether the robot has stood still
-        for ``period`` s."""
+        """Record the command of sim time ``t`` (s) and say whether every command has been
+        that slow for ``period`` s."""
         if abs(v) > self.speed or abs(omega) > self.yaw_rate:
             self._since = None
             return False
@@ -487,14 +489,16 @@ class FollowPath:
     a bend where the goal terms pull it against a wall; the global path, planned clear of the
     inflated obstacles, gets it past. Pure pursuit (R. C. Coulter, "Implementation of the
     Pure Pursuit Path Tracking Algorithm", CMU-RI-TR-92-01, 1992): steer on the arc through
-    the path point ``lookahead`` m ahead, curvature 2 y / l^2 (y the point's lateral offset,
-    l its distance); a point more than ``turn_in_place`` rad off the heading is turned to in
-    place first. The path followed is planned afresh from the robot preferring the footprint's
-    circumradius less its inscribed radius (what a rectangle's corners need in any heading,
-    0 for a disc) plus ``clearance`` m more than the run's planner keeps (the plain path hugs
-    the inflated obstacles: what the controller stalled beside); where that margin closes
-    the way, the plain path. Applies only to runs with a global path and a controller that
-    does not track it itself (a path follower stalled on it gains nothing from another).
+    the pursuit target, where the path leaves the circle of radius ``lookahead`` round the
+    robot (:func:`~groundnav.control.rpp.carrot_point`, as RPP's), curvature 2 y / l^2 (y the
+    target's lateral offset, l its distance); a point more than ``turn_in_place`` rad off the
+    heading is turned to in place first. The path followed is planned afresh from the robot
+    preferring the footprint's circumradius less its inscribed radius (what a rectangle's
+    corners need in any heading, 0 for a disc) plus ``clearance`` m more than the run's
+    planner keeps (the plain path hugs the inflated obstacles: what the controller stalled
+    beside); where that margin closes the way, the plain path. Applies only to runs with a
+    global path and a controller that does not track it itself (a path follower stalled on
+    it gains nothing from another).
     """
 
     distance: float = 1.5
@@ -544,13 +548,10 @@ class FollowPath:
         path = np.asarray(ctx.remaining_path(), dtype=float).reshape(-1, 2)
         if math.hypot(x - origin[0], y - origin[1]) >= self.distance or len(path) < 2:
             return None
-        seg = np.hypot(*np.diff(path, axis=0).T)
-        along = np.concatenate([[0.0], np.cumsum(seg)])
-        if along[-1] < 1e-9:
+        carrot, rest = carrot_point(path, np.array([x, y]), self.lookahead)
+        if rest < 1e-9:
             return None
-        s = min(self.lookahead, float(along[-1]))
-        tx, ty = float(np.interp(s, along, path[:, 0])), float(np.interp(s, along, path[:, 1]))
-        dx, dy = tx - x, ty - y
+        dx, dy = float(carrot[0]) - x, float(carrot[1]) - y
         ahead = dx * math.cos(yaw) + dy * math.sin(yaw)
         side = dy * math.cos(yaw) - dx * math.sin(yaw)
         alpha = math.atan2(side, ahead)
