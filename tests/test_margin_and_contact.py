@@ -67,3 +67,57 @@ def test_soak_episodes_that_timed_out_now_reach_the_goal(soak, episode: int) -> 
     assert record["path_exists"]
     assert record["outcome"] == "reached", record["reason"]
     assert record["silent_collisions"] == 0 and record["goal_left_m"] <= 0.5
+
+
+def _dwa_alone():
+    data = {"name": "alone", "map": {"bounds": [0, 12, 0, 12], "resolution": 0.25,
+                                     "walls": True},
+            "start": [2.0, 6.0, 0.0], "goal": [10.0, 6.0],
+            "global_planner": {"type": "none"}}
+    stepper = Navigator(validate_dict(data, source="alone")).stepper()
+    assert stepper.begin() is None
+    return stepper._run
+
+
+def test_dwa_alone_that_stops_closing_on_the_goal_is_caught_after_stuck_time() -> None:
+    from groundnav.geometry import Pose
+
+    run = _dwa_alone()
+    nav = run.nav
+    # circling 8 m from the goal at a 1 m radius: moving all the time, never 0.5 m closer
+    ts = [0.1 * k for k in range(int(nav.stuck_time / 0.1) + 3)]
+    seen = []
+    for t in ts:
+        a = 0.5 * t
+        run.pose = Pose(2.0 + math.cos(a) - 1.0, 6.0 + math.sin(a), a + math.pi / 2)
+        seen.append(run._closing(t))
+    first = ts[seen.index(False)]
+    # closest approach (within 0.5 m) happens in the first 1.1 s of the loop; then 10 s
+    assert nav.stuck_time <= first <= nav.stuck_time + 1.2
+    # closing on the goal restarts the count
+    run.closest = None
+    run.pose = Pose(2.0, 6.0, 0.0)
+    assert run._closing(20.0)
+    run.pose = Pose(2.6, 6.0, 0.0)
+    assert run._closing(29.0)  # 0.6 m closer: a new closest at 29 s
+    assert run._closing(38.9) and not run._closing(39.0)
+
+
+def test_with_a_global_path_the_goal_distance_is_not_watched() -> None:
+    data = {"name": "gp", "map": {"bounds": [0, 12, 0, 12], "resolution": 0.25},
+            "start": [2.0, 6.0, 0.0], "goal": [10.0, 6.0]}
+    stepper = Navigator(validate_dict(data, source="gp")).stepper()
+    assert stepper.begin() is None
+    assert all(stepper._run._closing(t) for t in (0.0, 50.0, 100.0))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("episode", [3313, 9376])
+def test_soak_episodes_of_dwa_alone_that_wandered_now_plan_and_reach_the_goal(
+        soak, episode: int) -> None:
+    # 3313: circle, pythonrobotics; 9376: circle, fox1997; no global planner: both kept moving
+    # (31 and 33 m) round the goal without closing on it until the timeout
+    record, _ = soak.run_episode(0, episode)
+    assert record["path_exists"]
+    assert record["outcome"] == "reached", record["reason"]
+    assert record["silent_collisions"] == 0

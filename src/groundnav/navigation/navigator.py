@@ -29,7 +29,9 @@ sequence of small steps of :class:`_Run`:
    turning back (overshooting), brakes and turns the robot to face it; creeping for
    ``CREEP_TIME`` s starts the ladder's ``follow_path`` (``plan_on_sensed`` without a global
    path) at once; standing still within ``PINNED_CLEARANCE`` of an obstacle (it braked
-   against it) takes the next rung at once. An override that has to stop for safety brakes to
+   against it) takes the next rung at once; a run without a global path that has not come
+   ``stuck_distance`` m closer to the goal in ``stuck_time`` s (DWA alone, moving but lost)
+   plans one on the sensed map (``plan_on_sensed``). An override that has to stop for safety brakes to
    a standstill when that stop is clear, else the controller takes over.
 
 The run ends when the goal is within ``goal_tolerance`` (reached), on collision, at ``max_time``
@@ -308,6 +310,7 @@ class _Run:
         self.standstill = StandstillDetector()
         self.pinned_early = False  # a pinned robot took early rungs since the last progress
         self.circling = CirclingDetector(self.nav.stuck_distance)
+        self.closest: tuple[float, float] | None = None  # (distance to goal, since) _closing
         self.past_goal = False  # the robot drove past the final goal (see _overshot)
         self.overshoot_since: float | None = None  # since when it has not been turning back
         lim = self.robot.limits
@@ -876,6 +879,9 @@ class _Run:
         if self._overshot(tn) and nav.recovery and not (no_progress or osc):
             self._face_subgoal(tn, "overshot: drove past the goal and is not turning back")
             return
+        if not self._closing(tn) and nav.recovery and not (no_progress or osc):
+            self._plan_for_dwa_alone(tn)
+            return
         if self._creeping(cmd, tn) and nav.recovery and not (no_progress or osc):
             self._unstick_creeping(tn)
             return
@@ -930,6 +936,38 @@ class _Run:
             self.creep.reset()
             return False
         return self.creep.update(t, cmd.v, cmd.omega)
+
+    def _closing(self, t: float) -> bool:
+        """False when a run without a global path has not come ``stuck_distance`` m closer to
+        the goal than its closest yet for ``stuck_time`` s up to sim time ``t`` (it may be
+        moving all the while: round an obstacle, or flying off away from the obstacles near
+        its way, which the progress checker sees as progress); always True with a global
+        path, or with no ``plan_on_sensed`` to call (:meth:`_plan_for_dwa_alone`)."""
+        if self.planner is not None or self._dwa_alone_planner() is None:
+            return True
+        d = math.hypot(self.goal[0] - self.pose.x, self.goal[1] - self.pose.y)
+        if self.closest is None or d <= self.closest[0] - self.nav.stuck_distance:
+            self.closest = (d, t)
+        return t - self.closest[1] < self.nav.stuck_time - 1e-9
+
+    def _dwa_alone_planner(self) -> Any | None:
+        return next((b for b in self.ladder.behaviours
+                     if b.name == "plan_on_sensed" and applies(b, self)), None)
+
+    def _plan_for_dwa_alone(self, tn: float) -> None:
+        """DWA alone stopped closing on the goal (:meth:`_closing`; Fox et al. 1997: DWA is
+        not complete, it is meant to follow a global plan): ``plan_on_sensed`` now, outside
+        the ladder. When no path is found the count starts again."""
+        behaviour = self._dwa_alone_planner()
+        self.closest = None
+        self.t = tn
+        override = behaviour.start(self)
+        if self.planner is None:
+            return  # no path on the sensed map (recorded as replan_failed)
+        self.override = override
+        self.rec.recoveries += 1
+        self.rec.event(tn, "recovery", f"{behaviour.name} (not closing on the goal: "
+                       f"{self.nav.stuck_distance:g} m in {self.nav.stuck_time:g} s)")
 
     def _unstick(self) -> Any | None:
         """The ladder's behaviour for a creeping robot: ``follow_path`` with a global path,
