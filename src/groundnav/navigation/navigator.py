@@ -31,8 +31,8 @@ sequence of small steps of :class:`_Run`:
    path) at once; standing still within ``PINNED_CLEARANCE`` of an obstacle (it braked
    against it) takes the next rung at once; a run without a global path that has not come
    ``stuck_distance`` m closer to the goal in ``stuck_time`` s (DWA alone, moving but lost)
-   plans one on the sensed map (``plan_on_sensed``). An override that has to stop for safety brakes to
-   a standstill when that stop is clear, else the controller takes over.
+   plans one on the sensed map (``plan_on_sensed``). An override that has to stop for
+   safety brakes to a standstill when that stop is clear, else the controller takes over.
 
 The run ends when the goal is within ``goal_tolerance`` (reached), on collision, at ``max_time``
 (timeout), when the recovery ladder is exhausted (stuck) or when no global path exists

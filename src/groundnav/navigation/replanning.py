@@ -29,6 +29,8 @@ nodes all its searches expanded, failed ones included (:func:`plan_counted`);
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -62,7 +64,19 @@ def replan_expansions(trace: Any) -> list[int]:
 def plan_counted(planner: Any, grid: OccupancyGrid, start: Any, goal: Any) -> tuple[Path, int]:
     """``planner.plan(grid, start, goal)`` and every node the query expanded, failed margin
     searches included (:meth:`PreferClearance.plan_counted`). A PlanningError raised carries
-    the count in ``expanded`` (0 when the planner does not say)."""
+    the count in ``expanded`` (0 when the planner does not say).
+
+    A robot whose centre lies in a cell that an obstacle point marks occupied (a point up to a
+    cell diagonal away: the robot stands clear of it, the grid does not) is planned for from
+    the nearest free neighbouring cell instead (:func:`_plan_from_beside`)."""
+    try:
+        return _plan_counted(planner, grid, start, goal)
+    except StartOccupied as exc:
+        return _plan_from_beside(planner, grid, start, goal, exc)
+
+
+def _plan_counted(planner: Any, grid: OccupancyGrid, start: Any, goal: Any
+                  ) -> tuple[Path, int]:
     counted = getattr(planner, "plan_counted", None)
     try:
         if counted is not None:
@@ -73,6 +87,40 @@ def plan_counted(planner: Any, grid: OccupancyGrid, start: Any, goal: Any) -> tu
         exc.expanded = int(getattr(exc, "expanded", 0) or 0)
         raise
     return path, failed + int(getattr(path, "expanded", 0) or 0)
+
+
+#: Free neighbouring cells (nearest first) a start in an occupied cell is planned from.
+BESIDE_TRIES = 3
+
+
+def _plan_from_beside(planner: Any, grid: OccupancyGrid, start: Any, goal: Any,
+                      exc: StartOccupied) -> tuple[Path, int]:
+    """The path from the nearest of the 8 neighbouring cells that is free (up to
+    :data:`BESIDE_TRIES` of them) with the true start put first; ``exc`` again when none
+    gives a path."""
+    sx, sy = float(start[0]), float(start[1])
+    r0, c0 = (int(v) for v in grid.world_to_cell(sx, sy))
+    cells = [(r0 + dr, c0 + dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]
+    cells = [(r, c) for r, c in cells if grid.in_bounds(r, c) and not grid.occupied[r, c]]
+    centres = [tuple(float(v) for v in grid.cell_to_world(r, c)) for r, c in cells]
+    order = sorted(range(len(cells)), key=lambda i: math.hypot(centres[i][0] - sx,
+                                                              centres[i][1] - sy))
+    work = int(getattr(exc, "expanded", 0) or 0)
+    for i in order[:BESIDE_TRIES]:
+        try:
+            path, n = _plan_counted(planner, grid, centres[i], goal)
+        except PlanningError as failed:
+            work += int(getattr(failed, "expanded", 0) or 0)
+            continue
+        step = math.hypot(centres[i][0] - sx, centres[i][1] - sy)
+        note = (f"start ({sx:g}, {sy:g}) is in an occupied cell ({r0}, {c0}); the path leaves "
+                f"it for the free cell {cells[i]} beside it")
+        return replace(path, points=np.vstack([[sx, sy], path.points]),
+                       cells=np.vstack([[r0, c0], path.cells]), cost=path.cost + step,
+                       weighted_cost=(path.weighted_cost or path.cost) + step,
+                       notes=(*path.notes, note)), work + n
+    exc.expanded = work
+    raise exc
 
 
 def require_grid_planner(planner: Any) -> None:
