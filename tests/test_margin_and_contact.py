@@ -126,14 +126,14 @@ def test_soak_episodes_of_dwa_alone_that_wandered_now_plan_and_reach_the_goal(
 def test_a_start_in_an_occupied_cell_is_planned_for_from_the_free_cell_beside_it() -> None:
     from groundnav.errors import StartOccupied
     from groundnav.grid import OccupancyGrid
-    from groundnav.navigation.replanning import plan_counted
+    from groundnav.navigation.replanning import plan_from_robot
     from groundnav.planning.planners import AStar
 
     # 1 m cells; an obstacle point marks cell (1, 1) while the robot stands at (1.9, 1.5),
     # inside that cell but 0.4 m clear of the cell's centre where a point may lie
     grid = OccupancyGrid.from_ascii(["......", ".#....", "......"])
     planner = AStar()
-    path, _ = plan_counted(planner, grid, (1.9, 1.5), (5.5, 1.5))
+    path, _ = plan_from_robot(planner, grid, (1.9, 1.5), (5.5, 1.5))
     assert path.points[0].tolist() == [1.9, 1.5]
     assert path.cells[1].tolist() == [1, 2]  # the nearest free neighbour: (2.5, 1.5)
     rest = planner.plan(grid, (2.5, 1.5), (5.5, 1.5))
@@ -141,4 +141,4 @@ def test_a_start_in_an_occupied_cell_is_planned_for_from_the_free_cell_beside_it
     assert any("occupied cell" in n for n in path.notes)
     walled = OccupancyGrid.from_ascii(["###...", "###...", "###..."])
     with pytest.raises(StartOccupied):
-        plan_counted(planner, walled, (1.5, 1.5), (5.5, 1.5))
+        plan_from_robot(planner, walled, (1.5, 1.5), (5.5, 1.5))

@@ -59,7 +59,7 @@ from groundnav.control.obstacles import (
     PointObstacles,
     predicted_clearance,
 )
-from groundnav.errors import MapError, NoPathFound, PlanningError
+from groundnav.errors import MapError, NoPathFound, PlanningError, StartOccupied
 from groundnav.geometry import Pose, Twist, wrap_angle
 from groundnav.grid import OccupancyGrid
 from groundnav.navigation.build import (
@@ -84,7 +84,8 @@ from groundnav.navigation.recovery import (
 from groundnav.navigation.replanning import (
     EXPANDED_EVENT,
     IncrementalReplanner,
-    plan_counted,
+    plan_beside,
+    plan_from_robot,
     require_grid_planner,
 )
 from groundnav.navigation.subgoals import SubgoalManager
@@ -579,10 +580,14 @@ class _Run:
         if self.replanner is not None:
             try:
                 return self.replanner.plan(self.grid, xy)
+            except StartOccupied as exc:  # beside an obstacle point, in its cell
+                path, work = plan_beside(self.planner, self.grid, xy, self.sc.goal, exc)
+                self.plan_work += work
+                return path
             finally:
                 self.plan_work += self.replanner.last_expanded
         try:
-            path, work = plan_counted(self.planner, self.grid, xy, self.sc.goal)
+            path, work = plan_from_robot(self.planner, self.grid, xy, self.sc.goal)
         except PlanningError as exc:
             self.plan_work += exc.expanded
             raise
@@ -1068,7 +1073,7 @@ class _Run:
             return False
         self.plan_work = 0
         try:
-            path, work = plan_counted(PreferClearance(base, margin), self.grid, self.xy,
+            path, work = plan_from_robot(PreferClearance(base, margin), self.grid, self.xy,
                                       self.sc.goal)
         except PlanningError as exc:
             self.rec.event(self.t, "replan_failed", f"with {margin:g} m clearance: {exc}")
@@ -1116,7 +1121,7 @@ class _Run:
         live.add(p.unknown[self.active])
         planner = controller_path_planner(self.sc)
         try:
-            path, work = plan_counted(planner, live.grid, self.xy, self.sc.goal)
+            path, work = plan_from_robot(planner, live.grid, self.xy, self.sc.goal)
         except PlanningError as exc:
             self.rec.event(self.t, "replan_failed", f"{why}: no path on the sensed map: {exc}")
             return False

@@ -64,19 +64,7 @@ def replan_expansions(trace: Any) -> list[int]:
 def plan_counted(planner: Any, grid: OccupancyGrid, start: Any, goal: Any) -> tuple[Path, int]:
     """``planner.plan(grid, start, goal)`` and every node the query expanded, failed margin
     searches included (:meth:`PreferClearance.plan_counted`). A PlanningError raised carries
-    the count in ``expanded`` (0 when the planner does not say).
-
-    A robot whose centre lies in a cell that an obstacle point marks occupied (a point up to a
-    cell diagonal away: the robot stands clear of it, the grid does not) is planned for from
-    the nearest free neighbouring cell instead (:func:`_plan_from_beside`)."""
-    try:
-        return _plan_counted(planner, grid, start, goal)
-    except StartOccupied as exc:
-        return _plan_from_beside(planner, grid, start, goal, exc)
-
-
-def _plan_counted(planner: Any, grid: OccupancyGrid, start: Any, goal: Any
-                  ) -> tuple[Path, int]:
+    the count in ``expanded`` (0 when the planner does not say)."""
     counted = getattr(planner, "plan_counted", None)
     try:
         if counted is not None:
@@ -89,12 +77,24 @@ def _plan_counted(planner: Any, grid: OccupancyGrid, start: Any, goal: Any
     return path, failed + int(getattr(path, "expanded", 0) or 0)
 
 
+def plan_from_robot(planner: Any, grid: OccupancyGrid, start: Any, goal: Any
+                    ) -> tuple[Path, int]:
+    """:func:`plan_counted` for a robot at ``start``. A robot whose centre lies in a cell an
+    obstacle point marks occupied (the point up to a cell diagonal away: the robot stands
+    clear of it, the grid does not) is planned for from the nearest free neighbouring cell
+    instead (:func:`plan_beside`)."""
+    try:
+        return plan_counted(planner, grid, start, goal)
+    except StartOccupied as exc:
+        return plan_beside(planner, grid, start, goal, exc)
+
+
 #: Free neighbouring cells (nearest first) a start in an occupied cell is planned from.
 BESIDE_TRIES = 3
 
 
-def _plan_from_beside(planner: Any, grid: OccupancyGrid, start: Any, goal: Any,
-                      exc: StartOccupied) -> tuple[Path, int]:
+def plan_beside(planner: Any, grid: OccupancyGrid, start: Any, goal: Any,
+                exc: StartOccupied) -> tuple[Path, int]:
     """The path from the nearest of the 8 neighbouring cells that is free (up to
     :data:`BESIDE_TRIES` of them) with the true start put first; ``exc`` again when none
     gives a path."""
@@ -108,7 +108,7 @@ def _plan_from_beside(planner: Any, grid: OccupancyGrid, start: Any, goal: Any,
     work = int(getattr(exc, "expanded", 0) or 0)
     for i in order[:BESIDE_TRIES]:
         try:
-            path, n = _plan_counted(planner, grid, centres[i], goal)
+            path, n = plan_counted(planner, grid, centres[i], goal)
         except PlanningError as failed:
             work += int(getattr(failed, "expanded", 0) or 0)
             continue
