@@ -960,9 +960,9 @@ class _Run:
                      if b.name == "plan_on_sensed" and applies(b, self)), None)
 
     def _plan_for_dwa_alone(self, tn: float) -> None:
-        """DWA alone stopped closing on the goal (:meth:`_closing`; Fox et al. 1997: DWA is
-        not complete, it is meant to follow a global plan): ``plan_on_sensed`` now, outside
-        the ladder. When no path is found the count starts again."""
+        """DWA alone stopped closing on the goal (:meth:`_closing`; a local method, it can be
+        trapped or led off where the way round is long): ``plan_on_sensed`` now, outside the
+        ladder. When no path is found the count starts again."""
         behaviour = self._dwa_alone_planner()
         self.closest = None
         self.t = tn
@@ -1074,7 +1074,7 @@ class _Run:
         self.plan_work = 0
         try:
             path, work = plan_from_robot(PreferClearance(base, margin), self.grid, self.xy,
-                                      self.sc.goal)
+                                         self.sc.goal)
         except PlanningError as exc:
             self.rec.event(self.t, "replan_failed", f"with {margin:g} m clearance: {exc}")
             return False
