@@ -956,8 +956,12 @@ class _Run:
         return t - self.closest[1] < self.nav.stuck_time - 1e-9
 
     def _dwa_alone_planner(self) -> Any | None:
-        return next((b for b in self.ladder.behaviours
-                     if b.name == "plan_on_sensed" and applies(b, self)), None)
+        return self._ladder_behaviour("plan_on_sensed")
+
+    def _ladder_behaviour(self, name: str) -> Any | None:
+        """The ladder's behaviour called ``name`` if it applies to this run now, else None."""
+        return next((b for b in self.ladder.behaviours if b.name == name and applies(b, self)),
+                    None)
 
     def _plan_for_dwa_alone(self, tn: float) -> None:
         """DWA alone stopped closing on the goal (:meth:`_closing`; a local method, it can be
@@ -977,9 +981,8 @@ class _Run:
     def _unstick(self) -> Any | None:
         """The ladder's behaviour for a creeping robot: ``follow_path`` with a global path,
         ``plan_on_sensed`` without one (None when the scenario's ladder has neither)."""
-        want = "follow_path" if self.planner is not None else "plan_on_sensed"
-        return next((b for b in self.ladder.behaviours if b.name == want and applies(b, self)),
-                    None)
+        return self._ladder_behaviour("follow_path" if self.planner is not None
+                                      else "plan_on_sensed")
 
     def _unstick_creeping(self, tn: float) -> None:
         """The robot crept: start :meth:`_unstick`'s behaviour (outside the ladder's turn);
@@ -989,7 +992,7 @@ class _Run:
         self.t = tn
         behaviour = self._unstick()
         self.rec.recoveries += 1
-        self.rec.event(tn, "recovery", f"{behaviour.name} (creeping: slower than "
+        self.rec.event(tn, "recovery", f"{behaviour.name} (creeping: no faster than "
                                        f"{CREEP_SPEED * self.robot.limits.max_speed:g} m/s for "
                                        f"{CREEP_TIME:g} s)")
         self.override = behaviour.start(self)

@@ -447,9 +447,7 @@ class FaceSubgoal:
         braking and turning is the bearing. It is also capped by sqrt(2 max_delta_yaw_rate
         |bearing|), the rate from which the turn can still stop facing the sub-goal.
         """
-        sub = ctx.subgoal()
-        bearing = wrap_angle(math.atan2(sub[1] - ctx.pose.y, sub[0] - ctx.pose.x)
-                             - ctx.pose.yaw)
+        bearing = self._bearing(ctx)
         if abs(bearing) < self.facing:
             return None
         lim = ctx.robot.limits
@@ -458,6 +456,13 @@ class FaceSubgoal:
         rate = min(lim.max_yaw_rate * turn / (brake + turn),
                    math.sqrt(2.0 * lim.max_delta_yaw_rate * abs(bearing)))
         return Twist(0.0, math.copysign(rate, bearing))
+
+    @staticmethod
+    def _bearing(ctx: RecoveryContext) -> float:
+        """The sub-goal's bearing (rad, counter-clockwise from the heading, in [-pi, pi))."""
+        sub = ctx.subgoal()
+        return float(wrap_angle(math.atan2(sub[1] - ctx.pose.y, sub[0] - ctx.pose.x)
+                                - ctx.pose.yaw))
 
     def start(self, ctx: RecoveryContext) -> Override | None:
         """An in-place turn towards the sub-goal (:meth:`steer`) until the robot faces it, at
@@ -470,10 +475,7 @@ class FaceSubgoal:
             return None
         lim = ctx.robot.limits
         brake = abs(ctx.twist.v) / lim.max_accel
-        sub = ctx.subgoal()
-        bearing = wrap_angle(math.atan2(sub[1] - ctx.pose.y, sub[0] - ctx.pose.x)
-                             - ctx.pose.yaw)
-        duration = (brake + abs(bearing) / lim.max_yaw_rate
+        duration = (brake + abs(self._bearing(ctx)) / lim.max_yaw_rate
                     + lim.max_yaw_rate / lim.max_delta_yaw_rate)
         return Override(self.name, twist, ctx.t + duration, faces_subgoal=True,
                         steer=self.steer)
