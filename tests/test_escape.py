@@ -12,7 +12,9 @@ import numpy as np
 import pytest
 
 from groundnav.geometry import Twist
-from groundnav.navigation.navigator import Navigator, _escapes, _motion_bound
+from groundnav.navigation.navigator import Navigator
+from groundnav.navigation.sweep import between_bound, escapes, motion_bound
+from groundnav.robot import RobotModel
 from groundnav.scenarios.scenario import validate_dict
 
 MARGIN = 0.05
@@ -54,7 +56,7 @@ def test_outside_the_margin_the_margin_rule_is_unchanged() -> None:
 
 
 def _escapes_disc(poses: np.ndarray, clear: np.ndarray, radius: float) -> bool:
-    return _escapes(clear, _motion_bound(poses, clear, "circle", radius))
+    return escapes(clear, motion_bound(poses, clear, RobotModel(shape="circle", radius=radius)))
 
 
 def test_escapes_refuses_a_dip_between_samples() -> None:
@@ -74,7 +76,7 @@ def test_escapes_counts_the_corner_sweep_of_a_turn(turn: float) -> None:
     # at both ends that is only safe when 0.02 > 0.32 * turn
     poses = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, turn]])
     clear = np.array([0.01, 0.01])
-    assert _escapes(clear, _motion_bound(poses, clear, "rectangle", 0.32)) == (0.02 > 0.32 * turn)
+    assert escapes(clear, between_bound(poses, clear, 0.32)) == (0.02 > 0.32 * turn)
 
 
 @pytest.mark.parametrize("turn", [0.1, 1.0, 3.0])
@@ -82,8 +84,9 @@ def test_a_disc_turning_in_place_keeps_its_clearance(turn: float) -> None:
     # a disc's boundary does not move when it turns in place: 1 mm of clearance stays 1 mm
     poses = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, turn]])
     clear = np.array([0.001, 0.001])
-    assert _motion_bound(poses, clear, "circle", 0.3) == pytest.approx(0.001)
-    assert _escapes(clear, _motion_bound(poses, clear, "circle", 0.3))
+    disc = RobotModel(shape="circle", radius=0.3)
+    assert motion_bound(poses, clear, disc) == pytest.approx(0.001)
+    assert escapes(clear, motion_bound(poses, clear, disc))
 
 
 def test_the_disc_bound_holds_on_an_arc_between_samples() -> None:
@@ -98,7 +101,7 @@ def test_the_disc_bound_holds_on_an_arc_between_samples() -> None:
     true_min = min(np.hypot(*(np.column_stack([np.cos(a), np.sin(a)]) - point).T).min() - 0.3
                    for a in [np.linspace(0.0, math.pi / 2, 10001)])
     assert true_min == pytest.approx(0.01, abs=1e-6)
-    assert _motion_bound(poses, ends, "circle", 0.3) <= true_min + 1e-12
+    assert motion_bound(poses, ends, RobotModel(shape="circle", radius=0.3)) <= true_min + 1e-12
 
 
 def _corner_run(theta: float, inside: float):

@@ -99,13 +99,13 @@ def test_soak_episodes_that_drove_past_the_goal_now_reach_it(soak, episode: int)
 
 
 def test_the_override_check_bounds_a_disc_between_its_sampled_poses() -> None:
-    from groundnav.navigation.navigator import _chord_clearance
+    from groundnav.navigation.sweep import chord_bound
 
     # a 1 m disc driving from (-0.5, 0) to (0.5, 0) past a point at (0, 1.2): 0.3 m clear at
     # both ends, 0.2 m at the middle, which the chord bound finds exactly
     poses = np.array([[-0.5, 0.0, 0.0], [0.5, 0.0, 0.0]])
     ends = np.hypot(poses[:, 0], 1.2) - 1.0
     assert ends == pytest.approx([0.3, 0.3])
-    assert _chord_clearance(poses, ends, 1.0) == pytest.approx(0.2)
+    assert chord_bound(poses, ends, 1.0) == pytest.approx(0.2)
     # standing still (a turn in place) loses nothing
-    assert _chord_clearance(poses[[0, 0]], ends, 1.0) == pytest.approx(0.3)
+    assert chord_bound(poses[[0, 0]], ends, 1.0) == pytest.approx(0.3)

@@ -8,6 +8,9 @@ import os
 import numpy as np
 import pytest
 
+import groundnav as gn
+from groundnav.scenarios.scenario import validate_dict
+
 
 def test_checker_finds_a_penetration_between_recorded_poses(soak):
     from soak_check import Footprint, step_clearances
@@ -99,7 +102,13 @@ def test_soak_workers_give_the_records_of_one_process(soak, capsys):
 def test_an_override_that_cannot_brake_straight_hands_over_to_the_controller(soak):
     # seed 0, episode 86 (0.89 x 0.55 m rectangle, fox1997): a turn-to-face override stopped
     # for safety at 0.5 m/s, 0.41 m from a cylinder; braking straight needs 0.7 m, and the
-    # brake override drove into it. Now DWA takes over and its fallback finds a clear stop
-    record = soak.run_episode(0, 86)[0]
-    assert record["outcome"] == "reached", record["reason"]
-    assert record["min_clearance_checked"] > 0.0
+    # brake override drove into it. Since the rectangle's exact swept bound (sweep.py) that
+    # turn is found clear and the run goes elsewhere; episode 701 (0.54 x 0.52 m rectangle,
+    # fox1997, along a wall at speed) hands over several times. Neither may collide
+    for episode in (86, 701):
+        record = soak.run_episode(0, episode)[0]
+        assert record["outcome"] != "collision", record["reason"]
+        assert record["min_clearance_checked"] > 0.0 and record["silent_collisions"] == 0
+    data = soak.make_episode(0, 701)[0]
+    trace = gn.run(validate_dict(data, source=data["name"]))
+    assert any(e.message.endswith("; the controller takes over") for e in trace.events)

@@ -345,6 +345,13 @@ class PointObstacles:
     def __repr__(self) -> str:
         return f"PointObstacles({len(self)} points, radius={self.radius:g})"
 
+    def within(self, centre: np.ndarray | tuple[float, float], reach: float) -> np.ndarray:
+        """The points (K, 2) within ``reach`` m of ``centre`` (a KD-tree ball query)."""
+        if self._tree is None:
+            return self.points
+        idx = self._tree.query_ball_point(np.asarray(centre, dtype=float), float(reach))
+        return self.points[np.asarray(idx, dtype=np.intp)]
+
     def clearance(
         self, poses: np.ndarray, robot: RobotModel, max_range: float = math.inf
     ) -> np.ndarray:

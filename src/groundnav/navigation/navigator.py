@@ -60,7 +60,7 @@ from groundnav.control.obstacles import (
     predicted_clearance,
 )
 from groundnav.errors import MapError, NoPathFound, PlanningError, StartOccupied
-from groundnav.geometry import Pose, Twist, wrap_angle
+from groundnav.geometry import Pose, Twist
 from groundnav.grid import OccupancyGrid
 from groundnav.navigation.build import (
     Parts,
@@ -89,6 +89,7 @@ from groundnav.navigation.replanning import (
     require_grid_planner,
 )
 from groundnav.navigation.subgoals import SubgoalManager
+from groundnav.navigation.sweep import escapes, motion_bound
 from groundnav.navigation.tracking import Tracker
 from groundnav.planning import GlobalPlanner
 from groundnav.planning.factories import PreferClearance
@@ -101,15 +102,13 @@ from groundnav.sim.trace import Outcome, Trace, TraceRecorder
 #: into it (a turning circle does not move its footprint).
 STOPPED_SPEED = 0.05
 STOPPED_YAW_RATE = 0.05
-#: A recovery motion of a robot inside its safety margin may come this much (m) closer to an
-#: obstacle than it is now (rounding of the swept-pose clearance), and no more.
-ESCAPE_TOLERANCE = 1e-6
 #: A robot that has stood still (:class:`~groundnav.navigation.recovery.StandstillDetector`)
 #: this close (m) to an obstacle it knows is pinned there: it braked against it and its
 #: objective scores standing best, so recovery starts at once instead of after ``stuck_time``.
 PINNED_CLEARANCE = 0.05
 #: Spacing (m) of the poses at which a recovery motion and its braking are checked; the bound
-#: between them (:func:`_motion_bound`) costs at most half of it.
+#: between them (:func:`~groundnav.navigation.sweep.motion_bound`) is exact or costs at most
+#: half of it.
 STOP_CHECK_SPACING = 0.005
 #: A robot past the final goal and not turning back to it for this long (s) brakes and turns
 #: to face it (:meth:`_Run._overshot`).
@@ -804,8 +803,8 @@ class _Run:
         margin = self.parts.safety_margin
         sampled = np.vstack(poses)
         swept = self.local_obs.clearance(sampled, robot)
-        clear = _motion_bound(sampled, swept, robot.shape, robot.footprint_radius)
-        if not clear > margin and _escapes(swept, clear):
+        clear = motion_bound(sampled, swept, robot, self.local_obs)
+        if not clear > margin and escapes(swept, clear):
             clear = math.inf  # inside the margin already, and never closer than now
         if self.movers is not None and len(self.moving):
             # the tracked movers too, each step at its time (recoveries bypass the controller)
@@ -1158,59 +1157,6 @@ class _Run:
             self.rec.event(self.t, "clear", f"forgot {forget.size} sensed obstacle(s) out of "
                                             "view")
         return int(forget.size)
-
-
-def _motion_bound(poses: np.ndarray, clear: np.ndarray, shape: str, radius: float) -> float:
-    """Lower bound (m) on the footprint's clearance over a motion sampled at ``poses`` (M, 3)
-    with clearances ``clear`` (M,) there: one bound per footprint. A disc (``radius`` its
-    radius) by :func:`_chord_clearance`, where turning costs nothing (it does not move a disc's
-    boundary), so a disc touching an obstacle may still turn in place; any other footprint
-    (``radius`` its circumradius) by :func:`_between_bound`, where it does."""
-    if shape == "circle":
-        return _chord_clearance(poses, clear, radius)
-    return min(float(clear.min()), _between_bound(poses, clear, radius))
-
-
-def _between_bound(poses: np.ndarray, clear: np.ndarray, radius: float) -> float:
-    """Lower bound (m) on the clearance between consecutive sampled poses (M, 3) whose
-    clearances are ``clear`` (M,): clearance is 1-Lipschitz in how far any footprint point
-    moves, at most the translation plus ``radius`` (the circumradius) times the turn, so
-    between two samples it is at least the mean of the two ends less half of that. A corner of
-    a rectangle turning in place can dip between two clear headings; this catches it."""
-    if len(clear) < 2:
-        return math.inf
-    step = np.diff(poses, axis=0)
-    moved = np.hypot(step[:, 0], step[:, 1]) + radius * np.abs(wrap_angle(step[:, 2]))
-    return float((0.5 * (clear[:-1] + clear[1:] - moved)).min())
-
-
-def _escapes(clear: np.ndarray, bound: float) -> bool:
-    """Whether a motion whose sampled footprint clearances are ``clear`` (M,) and whose
-    clearance between samples is at least ``bound`` (:func:`_motion_bound`) never comes
-    closer to an obstacle than its first pose, and never touches one in between."""
-    if not clear.size:
-        return False
-    return bool(clear.min() >= clear[0] - ESCAPE_TOLERANCE and bound > 0.0)
-
-
-def _chord_clearance(poses: np.ndarray, clear: np.ndarray, radius: float) -> float:
-    """A lower bound (m) on the clearance of a disc of ``radius`` whose centre moves along a
-    circular arc (or straight) between consecutive ``poses`` (M, 3) with clearances ``clear``
-    (M,) there.
-
-    Every obstacle point is at least r + c from both ends of a chord of length L (c the
-    smaller end clearance), so at least sqrt((r + c)^2 - (L/2)^2) from all of it; an arc that
-    turns by dθ strays at most its sagitta (L/2) tan(|dθ|/4) from its chord. The samples alone
-    miss a graze between them (a braking turn past a point at 0.3 m/s).
-    """
-    if len(clear) < 2:
-        return float(clear.min()) if clear.size else math.inf
-    step = np.diff(poses, axis=0)
-    half = 0.5 * np.hypot(step[:, 0], step[:, 1])
-    sagitta = half * np.tan(0.25 * np.abs(wrap_angle(step[:, 2])))
-    reach = radius + np.minimum(clear[:-1], clear[1:])
-    inside = np.sqrt(np.maximum(reach * reach - half * half, 0.0))
-    return float(np.min(np.where(reach > half, inside - sagitta, 0.0)) - radius)
 
 
 def _path_blocked(inflated: OccupancyGrid, pts: np.ndarray) -> bool:

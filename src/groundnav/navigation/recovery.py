@@ -379,6 +379,10 @@ def override_command(
         alt = limited(twist, Twist(0.0, twist.omega))
         if safe(alt):
             return alt, override
+    if override.steer is not None and override.twist.v != 0.0 and override.twist.omega != 0.0:
+        alt = limited(twist, Twist(override.twist.v, 0.0))
+        if safe(alt):
+            return alt, override
     return limited(twist, Twist(0.0, 0.0)), None
 
 
