@@ -90,6 +90,19 @@ def test_circling_quiet_while_approaching_or_turning_less_than_a_loop() -> None:
     assert _orbit(CirclingDetector(0.5), (5.0, 0.0), 1.0, (20.0, 0.0), (20.0, 0.0), 0.75) is None
 
 
+def test_circling_fires_while_the_subgoal_keeps_changing() -> None:
+    # orbit the origin at 1 m, 3.6 m from the goal; the sub-goal flips between two points on
+    # either side of the orbit every quarter loop (re-targeted as the robot loops): each new
+    # one is neared by 0.5 m within the quarter, which is not progress; one loop is circling
+    cd, goal, subs = CirclingDetector(0.5), (3.0, 3.0), [(1.5, 0.0), (-1.5, 0.0)]
+    fired = None
+    for k, a in enumerate(np.linspace(0.0, 4 * math.pi, 400)):
+        if cd.update((math.cos(a), math.sin(a)), a + math.pi / 2, subs[(k // 50) % 2], goal):
+            fired = k
+            break
+    assert fired is not None and abs(fired - 200) <= 2  # 2 pi after the start
+
+
 def test_face_subgoal_turns_towards_the_subgoal_for_the_bearing() -> None:
     limits = SimpleNamespace(max_yaw_rate=0.5, max_delta_yaw_rate=1.0, max_accel=0.2)
     ctx = SimpleNamespace(t=3.0, pose=Pose(0.0, 0.0, 0.0), twist=Twist(0.0, 0.0),

@@ -192,8 +192,10 @@ class CirclingDetector:
 
     A DWA that keeps its speed up while the goal lies inside its turning circle orbits the goal
     forever while the progress checker sees it moving: this catches that. ``distance`` m of
-    approach to the current sub-goal (measured from where it became the sub-goal: a look-ahead
-    sub-goal slides along the path) or to the final goal starts the count again.
+    approach to the final goal, or to the sub-goal the count started with, starts the count
+    again. A sub-goal that became current since does not: the sub-goal manager re-targets an
+    orbiting robot (the waypoint nearest it changes as it loops), and every new sub-goal
+    would otherwise be neared by half a loop of the orbit.
 
     Parameters
     ----------
@@ -245,11 +247,9 @@ class CirclingDetector:
         sub = (float(subgoal[0]), float(subgoal[1]))
         d_sub = math.hypot(sub[0] - xy[0], sub[1] - xy[1])
         d_goal = math.hypot(float(goal[0]) - xy[0], float(goal[1]) - xy[1])
-        if sub != self._sub:
-            self._sub, self._sub_ref = sub, d_sub
-        if d_sub <= self._sub_ref - self.distance or d_goal <= self._goal_ref - self.distance \
-                or self._yaw is None:
-            self._sub_ref, self._goal_ref, self._turned = d_sub, d_goal, 0.0
+        nearer_sub = sub == self._sub and d_sub <= self._sub_ref - self.distance
+        if nearer_sub or d_goal <= self._goal_ref - self.distance or self._yaw is None:
+            self._sub, self._sub_ref, self._goal_ref, self._turned = sub, d_sub, d_goal, 0.0
         else:
             self._turned += wrap_angle(yaw - self._yaw)
         self._yaw = float(yaw)
