@@ -128,6 +128,16 @@ def test_obstacle_cost_is_inverse_centre_distance_and_rejects_inside_the_margin(
     assert plain[0] == pytest.approx(2.0) and plain[1] == pytest.approx(20.0)
 
 
+def test_obstacle_cost_does_not_drop_to_zero_where_a_rollout_leaves_the_obstacle_range():
+    # clearances beyond obstacle_range are not measured (inf); a rollout 4.99 m clear must not
+    # cost more than one that is not measured at all, or DWA stays at the range's edge
+    # (soak 7256: a circle in the open turned on the spot for 20 s, 5.0 m from everything)
+    context = ctx(np.zeros((4, 2)), clearance=[1.0, 4.99, 5.0, np.inf], obstacle_range=5.0)
+    out = scored(ObstacleCritic(offset=0.3), np.zeros((4, 2, 3)), context)
+    assert out == pytest.approx([1 / 1.3, 1 / 5.29, 1 / 5.3, 1 / 5.3])
+    assert np.all(np.diff(out) <= 0.0)
+
+
 def test_free_arc_distance_along_a_circle_matches_the_chord_geometry():
     # v = omega = 1: the centre runs the unit circle about (0, 1); the point (1, 1) lies on it
     # at arc length pi/2, and a 0.25 m disc touches it when the chord to it is 0.25 m
@@ -295,3 +305,12 @@ def test_fox_velocity_prefers_the_target_speed_when_given():
                   robot=RobotModel(KinematicLimits(max_speed=1.0, min_speed=-0.5)))
     np.testing.assert_allclose(scored(FoxVelocityCritic(), np.zeros((3, 2, 3)), context),
                                [0.6 / 1.5, 0.0, 0.4 / 1.5])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("episode", [1436, 7256])
+def test_soak_runs_held_at_the_obstacle_range_now_reach_the_goal(soak, episode: int) -> None:
+    # both pythonrobotics circles without a global planner, timed out before the fix above
+    record, _ = soak.run_episode(0, episode)
+    assert record["outcome"] == "reached", record["reason"]
+    assert record["silent_collisions"] == 0

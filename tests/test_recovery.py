@@ -140,3 +140,13 @@ def test_plan_on_sensed_turns_to_the_first_subgoal_only_when_a_path_was_found() 
     ctx.plan_on_sensed = lambda: True
     ov = PlanOnSensed().start(ctx)
     assert ov.twist.omega == 0.5 and ov.until == pytest.approx(1.0 + math.pi + 0.5)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("episode", [3122, 5051])
+def test_soak_orbits_with_changing_subgoals_are_now_broken(soak, episode: int) -> None:
+    # 5051: a pythonrobotics circle looped three times round its re-targeted sub-goals; 3122:
+    # a fox1997 rectangle. Both timed out before the circling count ignored new sub-goals
+    record, _ = soak.run_episode(0, episode)
+    assert record["outcome"] == "reached", record["reason"]
+    assert record["silent_collisions"] == 0

@@ -257,8 +257,8 @@ class SpeedCritic(BaseCritic):
 
 @dataclass
 class ObstacleCritic(BaseCritic):
-    """``1 / (min clearance + offset)`` (1/m) along the trajectory; inf when the clearance is
-    at most ``safety_margin``.
+    """``1 / (min clearance + offset)`` (1/m) along the trajectory, the clearance capped at the
+    context's ``obstacle_range``; inf when the clearance is at most ``safety_margin``.
 
     With ``offset`` = robot radius this is PythonRobotics' 1 / (minimum centre distance) for a
     circular robot among points (the preset uses the footprint radius); ``offset=0`` gives the
@@ -283,7 +283,9 @@ class ObstacleCritic(BaseCritic):
 
     def score(self, trajectories: np.ndarray) -> np.ndarray:
         clear = self.context.min_clearance
-        c = clear + self.offset
+        # beyond obstacle_range the clearance is not measured (inf): count it as the range, so
+        # that the cost does not drop from 1 / range to 0 where a rollout leaves the range
+        c = np.minimum(clear, self.context.obstacle_range) + self.offset
         with np.errstate(divide="ignore"):
             out = 1.0 / np.where(c > 0, c, 1.0)
         return np.where(clear > self.safety_margin, out, np.inf)
