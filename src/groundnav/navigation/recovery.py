@@ -341,7 +341,9 @@ def override_command(
     A moving ``faces_subgoal`` override whose turn is not safe brakes at the current yaw rate
     instead (and is kept): when ``safe`` brakes such an override at the yaw rate of ``cmd``,
     that is the stop the previous step's check found clear, so a braking turn once started
-    never has to be abandoned at speed.
+    never has to be abandoned at speed. A steered override (``follow_path``) whose arc is not
+    safe drives straight at its speed instead when that is (and is kept): a rectangle beside
+    a wall swings a corner into it on any arc, but may drive along it.
 
     Parameters
     ----------
