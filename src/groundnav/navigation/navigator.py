@@ -803,7 +803,7 @@ class _Run:
         margin = self.parts.safety_margin
         sampled = np.vstack(poses)
         swept = self.local_obs.clearance(sampled, robot)
-        clear = motion_bound(sampled, swept, robot, self.local_obs)
+        clear = motion_bound(sampled, swept, robot, self.local_obs, enough=margin)
         if not clear > margin and escapes(swept, clear):
             clear = math.inf  # inside the margin already, and never closer than now
         if self.movers is not None and len(self.moving):

@@ -41,19 +41,22 @@ PIECE_TOLERANCE = 1e-12
 
 
 def motion_bound(poses: np.ndarray, clear: np.ndarray, robot: RobotModel,
-                 obstacles: Obstacles | None = None) -> float:
+                 obstacles: Obstacles | None = None, enough: float = math.inf) -> float:
     """Lower bound (m) on the footprint's clearance over a motion sampled at ``poses`` (M, 3)
     with clearances ``clear`` (M,) there, against ``obstacles`` (what the clearances were
     measured against).
 
     A disc: :func:`chord_bound`. A rectangle: the larger of :func:`between_bound` and, against
     point obstacles, :func:`box_sweep_bound` (both are lower bounds, so their maximum is one).
+    A caller that only asks whether the bound exceeds ``enough`` (the safety margin) saves the
+    closed form when the cheap bound already does.
     """
     if robot.shape == "circle":
         return chord_bound(poses, clear, robot.radius)
     low = min(float(clear.min()), between_bound(poses, clear, robot.footprint_radius))
     cap = min(float(clear.min()), SWEEP_REACH)
-    if isinstance(obstacles, PointObstacles) and len(obstacles) and low < cap:
+    if isinstance(obstacles, PointObstacles) and len(obstacles) and low < cap \
+            and not low > enough:
         low = max(low, box_sweep_bound(poses, clear, obstacles, robot, cap))
     return low
 
