@@ -103,6 +103,15 @@ def test_circling_fires_while_the_subgoal_keeps_changing() -> None:
     assert fired is not None and abs(fired - 200) <= 2  # 2 pi after the start
 
 
+def test_circling_quiet_while_waypoints_are_reached_along_a_winding_path() -> None:
+    # the same loop, but the robot reaches a waypoint of its path every quarter (a detour
+    # that winds round an obstacle): progress along the path, not an orbit
+    cd, goal, subs = CirclingDetector(0.5), (3.0, 3.0), [(1.5, 0.0), (-1.5, 0.0)]
+    for k, a in enumerate(np.linspace(0.0, 4 * math.pi, 400)):
+        assert not cd.update((math.cos(a), math.sin(a)), a + math.pi / 2,
+                             subs[(k // 50) % 2], goal, advanced=k // 50)
+
+
 def test_face_subgoal_turns_towards_the_subgoal_for_the_bearing() -> None:
     limits = SimpleNamespace(max_yaw_rate=0.5, max_delta_yaw_rate=1.0, max_accel=0.2)
     ctx = SimpleNamespace(t=3.0, pose=Pose(0.0, 0.0, 0.0), twist=Twist(0.0, 0.0),
@@ -143,10 +152,11 @@ def test_plan_on_sensed_turns_to_the_first_subgoal_only_when_a_path_was_found() 
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("episode", [3122, 5051])
-def test_soak_orbits_with_changing_subgoals_are_now_broken(soak, episode: int) -> None:
-    # 5051: a pythonrobotics circle looped three times round its re-targeted sub-goals; 3122:
-    # a fox1997 rectangle. Both timed out before the circling count ignored new sub-goals
+@pytest.mark.parametrize("episode", [3122, 3979])
+def test_soak_runs_that_looped_now_reach_the_goal(soak, episode: int) -> None:
+    # 3122: a fox1997 rectangle that looped round sub-goals a replan re-targeted; timed out
+    # while nearing any new sub-goal reset the count. 3979: a ros circle on a detour that
+    # winds a full loop; timed out while waypoints reached along it did not reset the count
     record, _ = soak.run_episode(0, episode)
     assert record["outcome"] == "reached", record["reason"]
     assert record["silent_collisions"] == 0

@@ -876,7 +876,8 @@ class _Run:
             self.ladder.reset()
             self.pinned_early = False
         standing = self.standstill.update(tn, cmd.v, cmd.omega)
-        circling = self.circling.update(self.xy, self.pose.yaw, self.mgr.current(), self.goal)
+        circling = self.circling.update(self.xy, self.pose.yaw, self.mgr.current(), self.goal,
+                                        self.mgr.reached + self.mgr.passed)
         if circling and nav.recovery and not (no_progress or osc):
             self._break_orbit(tn)
             return

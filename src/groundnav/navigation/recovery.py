@@ -193,8 +193,9 @@ class CirclingDetector:
     A DWA that keeps its speed up while the goal lies inside its turning circle orbits the goal
     forever while the progress checker sees it moving: this catches that. ``distance`` m of
     approach to the final goal, or to the sub-goal the count started with, starts the count
-    again. A sub-goal that became current since does not: the sub-goal manager re-targets an
-    orbiting robot (the waypoint nearest it changes as it loops), and every new sub-goal
+    again, and so does a waypoint of the path reached or passed (``advanced``, the sub-goal
+    manager's count of them, grew). Merely nearing a sub-goal that became current since does
+    not: a replan re-targets an orbiting robot to a waypoint near it, and every new sub-goal
     would otherwise be neared by half a loop of the orbit.
 
     Parameters
@@ -222,13 +223,15 @@ class CirclingDetector:
     _goal_ref: float = math.inf
     _turned: float = 0.0
     _yaw: float | None = None
+    _advanced: int = 0
 
     def reset(self) -> None:
         """Start counting again."""
         self._sub, self._sub_ref, self._goal_ref = None, math.inf, math.inf
         self._turned, self._yaw = 0.0, None
 
-    def update(self, xy: tuple[float, float], yaw: float, subgoal: Any, goal: Any) -> bool:
+    def update(self, xy: tuple[float, float], yaw: float, subgoal: Any, goal: Any,
+               advanced: int = 0) -> bool:
         """Record one pose and say whether the robot is circling.
 
         Parameters
@@ -239,6 +242,8 @@ class CirclingDetector:
             Robot heading (rad).
         subgoal, goal : (x, y)
             The current sub-goal and the final goal (m).
+        advanced : int
+            How many waypoints of its path the robot has reached or passed so far.
 
         Returns
         -------
@@ -248,7 +253,10 @@ class CirclingDetector:
         d_sub = math.hypot(sub[0] - xy[0], sub[1] - xy[1])
         d_goal = math.hypot(float(goal[0]) - xy[0], float(goal[1]) - xy[1])
         nearer_sub = sub == self._sub and d_sub <= self._sub_ref - self.distance
-        if nearer_sub or d_goal <= self._goal_ref - self.distance or self._yaw is None:
+        moved_on = advanced > self._advanced
+        self._advanced = advanced
+        nearer_goal = d_goal <= self._goal_ref - self.distance
+        if nearer_sub or moved_on or nearer_goal or self._yaw is None:
             self._sub, self._sub_ref, self._goal_ref, self._turned = sub, d_sub, d_goal, 0.0
         else:
             self._turned += wrap_angle(yaw - self._yaw)
