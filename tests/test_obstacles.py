@@ -76,6 +76,70 @@ def test_grid_clearance_never_exceeds_the_true_clearance(seed: int) -> None:
     assert np.all(got <= true + 1e-9)
 
 
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10_000))
+def test_grid_clearance_is_the_distance_to_every_cell_disc_and_close_to_the_squares(
+        seed: int) -> None:
+    # the model drops interior cells: it must still equal the clearance to the circumscribed
+    # disc of every occupied cell (brute force, all cells), and lie within 0.21 of a cell of
+    # the clearance to the squares themselves, for a disc and for a rectangle
+    rng = np.random.default_rng(seed)
+    occ = rng.random((16, 16)) < 0.1
+    occ[4:9, 5:12] = True  # a block with an interior
+    grid = OccupancyGrid(occ, resolution=0.2, origin=(-1.6, -1.6))
+    poses = np.column_stack([rng.uniform(-1.55, 1.55, 40), rng.uniform(-1.55, 1.55, 40),
+                             rng.uniform(-3, 3, 40)])
+    centres = grid.occupied_points()
+    hd = 0.5 * math.sqrt(2.0) * grid.resolution
+    r, c = grid.world_to_cell(poses[:, 0], poses[:, 1])
+    in_cell = grid.occupied[r, c]
+    for robot in (RobotModel(radius=0.15), RobotModel(shape="rectangle", length=0.5,
+                                                      width=0.2)):
+        got = GridObstacles(grid).clearance(poses, robot)
+        discs = PointObstacles(centres, radius=hd).clearance(poses, robot)
+        clear = discs > 0  # the pruned model is exact wherever the footprint is clear
+        np.testing.assert_allclose(got[clear], discs[clear], rtol=0, atol=1e-12)
+        assert np.all(got[~clear] <= 0) and np.all(got[in_cell] == -math.inf)
+    got = GridObstacles(grid).clearance(poses, RobotModel(radius=0.15))
+    h = 0.5 * grid.resolution
+    dx = np.maximum(np.abs(poses[:, None, 0] - centres[None, :, 0]) - h, 0.0)
+    dy = np.maximum(np.abs(poses[:, None, 1] - centres[None, :, 1]) - h, 0.0)
+    true = np.hypot(dx, dy).min(axis=1) - 0.15
+    free = got > 0
+    assert free.sum() >= 3
+    assert np.all(got[free] >= true[free] - (hd - h) - 1e-12)
+
+
+def test_grid_clearance_is_continuous_across_cells() -> None:
+    # a disc driven along a wall of cells in 1 mm steps: clearance changes by at most the step
+    # (1-Lipschitz). The old field lookup jumped by up to a cell diagonal at each cell edge,
+    # and a DWA braking beside a wall could stop where its model said "touching".
+    occ = np.zeros((10, 40), bool)
+    occ[0, :] = True
+    grid = OccupancyGrid(occ, resolution=0.05)
+    xs = np.arange(0.2, 1.8, 0.001)
+    poses = np.column_stack([xs, 0.2 + 0.03 * np.sin(7 * xs), np.zeros_like(xs)])
+    clear = GridObstacles(grid).clearance(poses, RobotModel(radius=0.1))
+    step = np.hypot(np.diff(poses[:, 0]), np.diff(poses[:, 1]))
+    assert np.all(np.abs(np.diff(clear)) <= step + 1e-12)
+
+
+def test_grid_trajectories_that_leave_the_map_are_blocked() -> None:
+    grid = OccupancyGrid(np.zeros((10, 10), bool), resolution=0.1)
+    grid = grid.with_occupied(np.array([0.55]), np.array([0.55]))
+    obs = GridObstacles(grid)
+    inside = np.array([[0.1, 0.1, 0.0], [0.2, 0.1, 0.0], [0.3, 0.1, 0.0]])
+    leaving = inside + [0.75, 0.0, 0.0]  # the last pose at x = 1.05, off the 1 m map
+    traj = np.stack([inside, leaving])
+    got = obs.min_clearance(traj, DISC)
+    assert math.isfinite(got[0]) and got[1] == -math.inf
+    # counted only within each row's steps
+    assert obs.min_clearance(traj, DISC, steps=np.array([3, 2]))[1] > -math.inf
+    circle = RobotModel(radius=0.05)
+    hits = obs.first_hits(traj[:, :, 0], traj[:, :, 1], circle, 0.0)
+    assert hits is not None and list(hits) == [3, 2]
+
+
 def test_grid_outside_the_map_is_blocked_and_as_obstacles_dispatches() -> None:
     grid = OccupancyGrid(np.zeros((4, 4), dtype=bool))
     grid = grid.with_occupied(np.array([0.5]), np.array([0.5]))

@@ -400,9 +400,7 @@ class MPPIPlanner:
             return self._cache[1], self._cache[2]
         cell = max(self.robot.footprint_radius + self._cutoff, 0.05)
         costmap = None
-        if isinstance(obs, PointObstacles):
-            h = ObstacleHash(obs.points, obs.radius, cell)
-        elif isinstance(obs, GridObstacles):
+        if isinstance(obs, GridObstacles):  # first: it is a PointObstacles too
             g = obs.grid
             blocked = g.occupied if g.unknown is None else (g.occupied | g.unknown)
             rows, cols = np.nonzero(blocked)
@@ -414,6 +412,8 @@ class MPPIPlanner:
             costmap = Costmap(g, self.robot.inscribed_radius,
                               max(self.config.inflation_radius, self.robot.inscribed_radius),
                               self.config.cost_scaling_factor)
+        elif isinstance(obs, PointObstacles):
+            h = ObstacleHash(obs.points, obs.radius, cell)
         else:
             raise ConfigError("mppi needs PointObstacles, GridObstacles, an OccupancyGrid or "
                               f"(N, 2) points, got {type(obs).__name__}")

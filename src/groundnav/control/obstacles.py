@@ -2,7 +2,7 @@
 
 Clearance is the distance between the robot footprint and the nearest obstacle; zero or negative
 means collision. Point obstacles are discs of ``radius`` (0 = plain points) stored in a
-``scipy.spatial.cKDTree``; grids are read through their distance field.
+``scipy.spatial.cKDTree``; a grid's occupied cells are the discs circumscribing them.
 """
 
 from __future__ import annotations
@@ -477,38 +477,86 @@ def trajectory_clearance(
     return clear.min(axis=1)
 
 
-class GridObstacles:
+class GridObstacles(PointObstacles):
     """Occupied cells of a grid, each taken as the disc circumscribing the cell.
 
-    Clearance is read from the distance field at the cell under the pose and made conservative:
-    minus half a cell diagonal for the pose's offset from the cell centre, minus the cell disc
-    radius, minus the footprint radius (the circumscribed radius for a rectangle). Poses outside
-    the map have clearance ``-inf`` (unknown is treated as occupied).
+    The discs are point obstacles of radius half a cell diagonal, so clearance is exact against
+    them (continuous and 1-Lipschitz, like any :class:`PointObstacles`) and at most 0.21 of a
+    cell below the clearance against the square cells. Only cells on the boundary of the
+    occupied set are kept: a segment from outside to an interior cell's disc (which lies inside
+    its eight occupied neighbours) crosses a boundary cell first. A pose whose centre is off the
+    map (unknown is treated as occupied) or in an occupied cell has clearance ``-inf``; any
+    other pose that overlaps a cell overlaps a boundary disc, since its footprint is convex.
+
+    Why not the distance field at the cell under the pose: it is piecewise constant and must
+    give up a cell diagonal for the offsets, so a DWA braking beside a wall could stop where its
+    own model read contact, and every motion away from the wall was refused.
     """
 
     def __init__(self, grid: OccupancyGrid) -> None:
         if not isinstance(grid, OccupancyGrid):
             raise ConfigError(f"GridObstacles needs an OccupancyGrid, got {type(grid).__name__}")
+        from scipy import ndimage  # as in grid.py: importing the module stays cheap
+
+        occ = grid.occupied
+        edge = occ & ~ndimage.binary_erosion(occ, np.ones((3, 3), bool), border_value=0)
+        rows, cols = np.nonzero(edge)
+        xs, ys = grid.cell_to_world(rows, cols)
+        pts = np.column_stack([np.atleast_1d(xs), np.atleast_1d(ys)]).astype(float)
+        super().__init__(pts.reshape(-1, 2), radius=0.5 * math.sqrt(2.0) * grid.resolution)
         self.grid = grid
-        self._field = grid.distance_field()
-        self._half_diag = 0.5 * math.sqrt(2.0) * grid.resolution
 
     def __repr__(self) -> str:
         return f"GridObstacles({self.grid!r})"
 
+    def _blocked(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Positions off the map or inside an occupied cell (there the boundary discs alone
+        would read a pose deep inside a large block as clear)."""
+        g = self.grid
+        r, c = g.world_to_cell(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        r, c = np.asarray(r), np.asarray(c)
+        ok = g.in_bounds(r, c)
+        out = ~ok
+        out[ok] = g.occupied[r[ok], c[ok]]
+        return out
+
     def clearance(
         self, poses: np.ndarray, robot: RobotModel, max_range: float = math.inf
     ) -> np.ndarray:
-        """Conservative footprint clearance (m) of each of (M, 3) poses (see class doc)."""
+        """Footprint clearance (m) of each of (M, 3) poses against the cell discs; ``-inf``
+        off the map or centred in a cell (see class doc)."""
         p = _as_poses(poses)
-        r, c = self.grid.world_to_cell(p[:, 0], p[:, 1])
-        r, c = np.atleast_1d(r), np.atleast_1d(c)
-        ok = self.grid.in_bounds(r, c)
-        out = np.full(len(p), -np.inf)
-        out[ok] = self._field[r[ok], c[ok]] - 2.0 * self._half_diag - robot.footprint_radius
-        if math.isfinite(max_range):
-            out[out >= max_range] = np.inf
+        out = super().clearance(p, robot, max_range)
+        out[self._blocked(p[:, 0], p[:, 1])] = -np.inf
         return out
+
+    def min_clearance(
+        self,
+        trajectories: np.ndarray,
+        robot: RobotModel,
+        max_range: float = math.inf,
+        steps: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """(K,) minimum clearance of each trajectory (:meth:`PointObstacles.min_clearance`),
+        ``-inf`` for one with a pose off the map or centred in a cell within its first
+        ``steps[i]`` poses."""
+        out = super().min_clearance(trajectories, robot, max_range, steps)
+        traj = np.asarray(trajectories, dtype=float)
+        off = self._blocked(traj[..., 0], traj[..., 1])
+        if steps is not None:
+            off &= np.arange(traj.shape[1])[None, :] < np.asarray(steps)[:, None]
+        out[off.any(axis=1)] = -np.inf
+        return out
+
+    def first_hits(self, xs: np.ndarray, ys: np.ndarray, robot: RobotModel, margin: float,
+                   max_range: float = math.inf) -> np.ndarray | None:
+        """:meth:`PointObstacles.first_hits`, with a position off the map or in a cell a hit."""
+        first = super().first_hits(xs, ys, robot, margin, max_range)
+        if first is None:
+            return None
+        off = self._blocked(np.asarray(xs), np.asarray(ys))
+        m = off.shape[1]
+        return np.minimum(first, np.where(off.any(axis=1), off.argmax(axis=1), m))
 
 
 def as_obstacles(obstacles: object) -> PointObstacles | GridObstacles | Obstacles:
