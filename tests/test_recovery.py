@@ -103,13 +103,23 @@ def test_circling_fires_while_the_subgoal_keeps_changing() -> None:
     assert fired is not None and abs(fired - 200) <= 2  # 2 pi after the start
 
 
-def test_circling_quiet_while_waypoints_are_reached_along_a_winding_path() -> None:
-    # the same loop, but the robot reaches a waypoint of its path every quarter (a detour
-    # that winds round an obstacle): progress along the path, not an orbit
+def test_circling_quiet_while_the_robot_follows_a_winding_path() -> None:
+    # the same loop, but it is the path: a detour that winds round an obstacle, the length
+    # left along it falling as the robot drives (20 m to go at the start)
     cd, goal, subs = CirclingDetector(0.5), (3.0, 3.0), [(1.5, 0.0), (-1.5, 0.0)]
     for k, a in enumerate(np.linspace(0.0, 4 * math.pi, 400)):
         assert not cd.update((math.cos(a), math.sin(a)), a + math.pi / 2,
-                             subs[(k // 50) % 2], goal, advanced=k // 50)
+                             subs[(k // 50) % 2], goal, to_go=20.0 - a)
+
+
+def test_circling_fires_when_the_length_left_along_the_path_does_not_fall() -> None:
+    # an orbit beside the path: the length left along it rises and falls by the orbit's
+    # diameter and never falls 0.5 m below where the count started, after each replan too
+    cd, goal, subs = CirclingDetector(0.5), (3.0, 3.0), [(1.5, 0.0), (-1.5, 0.0)]
+    fired = [cd.update((math.cos(a), math.sin(a)), a + math.pi / 2, subs[(k // 50) % 2],
+                       goal, to_go=8.0 + math.cos(a) + 0.1 * (k // 50))
+             for k, a in enumerate(np.linspace(0.0, 4 * math.pi, 400))]
+    assert any(fired)
 
 
 def test_face_subgoal_turns_towards_the_subgoal_for_the_bearing() -> None:

@@ -876,8 +876,10 @@ class _Run:
             self.ladder.reset()
             self.pinned_early = False
         standing = self.standstill.update(tn, cmd.v, cmd.omega)
+        rest = self.mgr.remaining_path()
+        to_go = _remaining_length(rest, self.xy) if len(rest) >= 2 else math.inf
         circling = self.circling.update(self.xy, self.pose.yaw, self.mgr.current(), self.goal,
-                                        self.mgr.reached + self.mgr.passed)
+                                        to_go, self.path)
         if circling and nav.recovery and not (no_progress or osc):
             self._break_orbit(tn)
             return

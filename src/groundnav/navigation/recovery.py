@@ -193,10 +193,12 @@ class CirclingDetector:
     A DWA that keeps its speed up while the goal lies inside its turning circle orbits the goal
     forever while the progress checker sees it moving: this catches that. ``distance`` m of
     approach to the final goal, or to the sub-goal the count started with, starts the count
-    again, and so does a waypoint of the path reached or passed (``advanced``, the sub-goal
-    manager's count of them, grew). Merely nearing a sub-goal that became current since does
-    not: a replan re-targets an orbiting robot to a waypoint near it, and every new sub-goal
-    would otherwise be neared by half a loop of the orbit.
+    again, and so does as much progress along the path (``to_go``, the length left along it,
+    fell by ``distance``): a detour that winds a full loop round an obstacle is not an orbit.
+    Merely nearing a sub-goal that became current since does not count, nor does a count of
+    waypoints reached: a replan re-targets an orbiting robot to a waypoint near it (which it
+    then reaches), and every new sub-goal would otherwise be neared by half a loop of the
+    orbit.
 
     Parameters
     ----------
@@ -223,15 +225,17 @@ class CirclingDetector:
     _goal_ref: float = math.inf
     _turned: float = 0.0
     _yaw: float | None = None
-    _advanced: int = 0
+    _to_go_ref: float = math.inf
+    _last_to_go: float = math.inf
+    _path: Any = None
 
     def reset(self) -> None:
         """Start counting again."""
         self._sub, self._sub_ref, self._goal_ref = None, math.inf, math.inf
-        self._turned, self._yaw = 0.0, None
+        self._turned, self._yaw, self._to_go_ref = 0.0, None, math.inf
 
     def update(self, xy: tuple[float, float], yaw: float, subgoal: Any, goal: Any,
-               advanced: int = 0) -> bool:
+               to_go: float = math.inf, path: Any = None) -> bool:
         """Record one pose and say whether the robot is circling.
 
         Parameters
@@ -242,8 +246,12 @@ class CirclingDetector:
             Robot heading (rad).
         subgoal, goal : (x, y)
             The current sub-goal and the final goal (m).
-        advanced : int
-            How many waypoints of its path the robot has reached or passed so far.
+        to_go : float
+            Length (m) left along the path: to its nearest point, then along it to the goal
+            (inf without a path).
+        path : object
+            The path ``to_go`` is measured along. On a different one (a replan) the
+            reference moves by the change of ``to_go``, so the count goes on.
 
         Returns
         -------
@@ -252,12 +260,25 @@ class CirclingDetector:
         sub = (float(subgoal[0]), float(subgoal[1]))
         d_sub = math.hypot(sub[0] - xy[0], sub[1] - xy[1])
         d_goal = math.hypot(float(goal[0]) - xy[0], float(goal[1]) - xy[1])
+        first = self._yaw is None
+        if path is not self._path:
+            # a replan: shift the reference by what the new path adds to (or saves of) the
+            # way left from here, so only the robot's own progress along it counts
+            shift = to_go - self._last_to_go
+            self._path = path
+            self._to_go_ref = self._to_go_ref + shift if math.isfinite(shift) else to_go
+        self._last_to_go = to_go
         nearer_sub = sub == self._sub and d_sub <= self._sub_ref - self.distance
-        moved_on = advanced > self._advanced
-        self._advanced = advanced
+        along = math.isfinite(to_go) and to_go <= self._to_go_ref - self.distance
         nearer_goal = d_goal <= self._goal_ref - self.distance
-        if nearer_sub or moved_on or nearer_goal or self._yaw is None:
-            self._sub, self._sub_ref, self._goal_ref, self._turned = sub, d_sub, d_goal, 0.0
+        # each measure keeps its own reference: taking the others' afresh at every reset
+        # would let the orbit's near side re-arm them, and one loop would never complete
+        if nearer_goal or first:
+            self._goal_ref = d_goal
+        if along or first:
+            self._to_go_ref = to_go
+        if nearer_sub or along or nearer_goal or first:
+            self._sub, self._sub_ref, self._turned = sub, d_sub, 0.0
         else:
             self._turned += wrap_angle(yaw - self._yaw)
         self._yaw = float(yaw)
