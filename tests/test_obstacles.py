@@ -176,6 +176,25 @@ def test_culled_min_clearance_is_the_brute_force_minimum(seed: int, n: int, rect
 
 
 @settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), n=st.integers(1, 300), rect=st.booleans(),
+       spread=st.floats(0.5, 30.0))
+def test_culled_pose_clearance_is_the_brute_force_clearance(seed: int, n: int, rect: bool,
+                                                            spread: float) -> None:
+    """Without a range, ``clearance`` culls the points that cannot be any pose's nearest:
+    each pose's clearance equals the minimum over every point."""
+    rng = np.random.default_rng(seed)
+    robot = BOX if rect else DISC
+    pts = rng.uniform(-spread, spread, size=(n, 2))
+    poses = np.cumsum(rng.normal(0.0, 0.3, size=(40, 3)), axis=0)
+    got = PointObstacles(pts, radius=0.1).clearance(poses, robot)
+    if rect:
+        d = np.array([point_rectangle_distance(pts, p, 1.0, 0.4).min() for p in poses])
+    else:
+        d = np.hypot(*(poses[:, None, :2] - pts[None]).transpose(2, 0, 1)).min(axis=1) - 0.5
+    np.testing.assert_allclose(got, d - 0.1, rtol=0, atol=1e-12)
+
+
+@settings(max_examples=60, deadline=None)
 @given(seed=st.integers(0, 2**31 - 1), n=st.integers(0, 300),
        margin=st.sampled_from([0.0, 0.05, 0.3]), max_range=st.sampled_from([math.inf, 2.0]))
 def test_first_hits_match_the_pose_by_pose_clearance(seed: int, n: int, margin: float,

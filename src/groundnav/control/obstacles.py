@@ -358,8 +358,9 @@ class PointObstacles:
         """Footprint clearance (m) of each of (M, 3) poses.
 
         Exact wherever it is below ``max_range``; larger clearances are reported as ``inf``.
-        Obstacles farther than ``max_range`` + footprint radius from every pose are pruned with a
-        single KD-tree ball query before the exact compiled distance pass.
+        Obstacles that cannot be any pose's nearest (or are farther than ``max_range`` +
+        footprint radius from every pose) are pruned with a single KD-tree ball query before
+        the exact compiled distance pass.
         """
         p = _as_poses(poses)
         out = np.full(len(p), np.inf)
@@ -367,16 +368,21 @@ class PointObstacles:
             return out
         ox, oy = self._ox, self._oy
         px, py = kernel_array(p[:, 0]), kernel_array(p[:, 1])
+        lo = np.array([px.min(), py.min()])
+        hi = np.array([px.max(), py.max()])
+        centre = 0.5 * (lo + hi)
+        half = 0.5 * float(np.hypot(*(hi - lo)))
         if math.isfinite(max_range):
-            lo = np.array([px.min(), py.min()])
-            hi = np.array([px.max(), py.max()])
-            centre = 0.5 * (lo + hi)
-            reach = 0.5 * float(np.hypot(*(hi - lo)))
-            reach += robot.footprint_radius + self.radius + max_range
-            idx = self._tree.query_ball_point(centre, reach)
-            if not idx:
-                return out
-            idx = np.asarray(idx)
+            reach = half + robot.footprint_radius + self.radius + max_range
+        else:  # the exact cull of min_clearance: no pose's nearest point lies farther
+            nearest = float(self._tree.query(centre)[0])
+            reach = (nearest + 2.0 * half + robot.footprint_radius
+                     - robot.inscribed_radius) * (1.0 + 1e-9) + 1e-9
+        idx = self._tree.query_ball_point(centre, reach)
+        if not idx:
+            return out
+        idx = np.asarray(idx)
+        if len(idx) < len(ox):
             ox, oy = ox[idx], oy[idx]
         if robot.shape == "circle":
             d = _circle_min_dist(px, py, ox, oy) - robot.radius
