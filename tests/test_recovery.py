@@ -162,11 +162,12 @@ def test_plan_on_sensed_turns_to_the_first_subgoal_only_when_a_path_was_found() 
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("episode", [3122, 3979])
+@pytest.mark.parametrize("episode", [580, 3979, 8859, 9292])
 def test_soak_runs_that_looped_now_reach_the_goal(soak, episode: int) -> None:
-    # 3122: a fox1997 rectangle that looped round sub-goals a replan re-targeted; timed out
-    # while nearing any new sub-goal reset the count. 3979: a ros circle on a detour that
-    # winds a full loop; timed out while waypoints reached along it did not reset the count
+    # 3979: a ros circle on a detour that winds a full loop; timed out while nothing but
+    # nearing the goal or the first sub-goal reset the count. 580, 9292 (fox1997 rectangles)
+    # and 8859 (a pythonrobotics circle) looped while replans re-targeted them to waypoints
+    # they then reached; timed out while a count of waypoints reached reset it
     record, _ = soak.run_episode(0, episode)
     assert record["outcome"] == "reached", record["reason"]
     assert record["silent_collisions"] == 0

@@ -394,7 +394,6 @@ class PointObstacles:
             d[d >= max_range] = np.inf
         return d
 
-
     def min_clearance(
         self,
         trajectories: np.ndarray,
@@ -443,7 +442,6 @@ class PointObstacles:
         if math.isfinite(max_range):
             d[d >= max_range] = np.inf
         return d
-
 
     def first_hits(self, xs: np.ndarray, ys: np.ndarray, robot: RobotModel, margin: float,
                    max_range: float = math.inf) -> np.ndarray | None:
