@@ -8,7 +8,7 @@ means collision. Point obstacles are discs of ``radius`` (0 = plain points) stor
 from __future__ import annotations
 
 import math
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numba import njit
@@ -315,6 +315,11 @@ def _as_poses(poses: np.ndarray) -> np.ndarray:
     return p
 
 
+def _padded(reach: float) -> float:
+    """A cull radius (m) widened for rounding (monotone, so it commutes with min)."""
+    return reach * (1.0 + 1e-9) + 1e-9
+
+
 class PointObstacles:
     """Point obstacles (discs of ``radius`` m) in a KD-tree; empty means infinite clearance."""
 
@@ -352,6 +357,26 @@ class PointObstacles:
         idx = self._tree.query_ball_point(np.asarray(centre, dtype=float), float(reach))
         return self.points[np.asarray(idx, dtype=np.intp)]
 
+    def _nearest_reach(self, centre: Any, half: float, robot: RobotModel) -> float:
+        """Distance (m) from ``centre`` beyond which no point can be the nearest of any pose
+        within ``half`` m of it: such a pose's clearance is at most half + (distance of the
+        centre's nearest point) - inscribed radius, and a point farther than that plus half +
+        circumradius from the centre is farther from every such pose than that bound. Padded
+        for rounding."""
+        nearest = float(self._tree.query(centre)[0])
+        return _padded(nearest + 2.0 * half + robot.footprint_radius - robot.inscribed_radius)
+
+    def _culled(self, centre: Any, reach: float) -> tuple[np.ndarray, np.ndarray] | None:
+        """The kernels' coordinate arrays of the points within ``reach`` m of ``centre`` (one
+        KD-tree ball query; all of them uncopied when none is left out), None when none is."""
+        idx = self._tree.query_ball_point(centre, reach)
+        if not idx:
+            return None
+        if len(idx) == len(self._ox):
+            return self._ox, self._oy
+        idx = np.asarray(idx)
+        return self._ox[idx], self._oy[idx]
+
     def clearance(
         self, poses: np.ndarray, robot: RobotModel, max_range: float = math.inf
     ) -> np.ndarray:
@@ -366,7 +391,6 @@ class PointObstacles:
         out = np.full(len(p), np.inf)
         if self._tree is None or len(p) == 0:
             return out
-        ox, oy = self._ox, self._oy
         px, py = kernel_array(p[:, 0]), kernel_array(p[:, 1])
         lo = np.array([px.min(), py.min()])
         hi = np.array([px.max(), py.max()])
@@ -374,16 +398,12 @@ class PointObstacles:
         half = 0.5 * float(np.hypot(*(hi - lo)))
         if math.isfinite(max_range):
             reach = half + robot.footprint_radius + self.radius + max_range
-        else:  # the exact cull of min_clearance: no pose's nearest point lies farther
-            nearest = float(self._tree.query(centre)[0])
-            reach = (nearest + 2.0 * half + robot.footprint_radius
-                     - robot.inscribed_radius) * (1.0 + 1e-9) + 1e-9
-        idx = self._tree.query_ball_point(centre, reach)
-        if not idx:
+        else:
+            reach = self._nearest_reach(centre, half, robot)
+        near = self._culled(centre, reach)
+        if near is None:
             return out
-        idx = np.asarray(idx)
-        if len(idx) < len(ox):
-            ox, oy = ox[idx], oy[idx]
+        ox, oy = near
         if robot.shape == "circle":
             d = _circle_min_dist(px, py, ox, oy) - robot.radius
         else:
@@ -414,23 +434,15 @@ class PointObstacles:
             return out
         xy, bounds = _gather_xy(traj, steps)
         x_lo, y_lo, x_hi, y_hi = (float(b) for b in bounds)
-        ox, oy = self._ox, self._oy
         centre = (0.5 * (x_lo + x_hi), 0.5 * (y_lo + y_hi))
         half = 0.5 * math.hypot(x_hi - x_lo, y_hi - y_lo)
-        # Exact cull, once per step: every trajectory's first pose is within `half` of the
-        # centre, so its clearance is at most half + (distance of the centre's nearest point)
-        # - inscribed radius; a point farther than that plus half + circumradius from the
-        # centre is farther from every pose than that bound and cannot be any row's minimum.
-        nearest = float(self._tree.query(centre)[0])
-        reach = nearest + 2.0 * half + robot.footprint_radius - robot.inscribed_radius
+        reach = self._nearest_reach(centre, half, robot)  # exact cull, once per step
         if math.isfinite(max_range):
-            reach = min(reach, half + robot.footprint_radius + self.radius + max_range)
-        idx = self._tree.query_ball_point(centre, reach * (1.0 + 1e-9) + 1e-9)
-        if not idx:
+            reach = min(reach, _padded(half + robot.footprint_radius + self.radius + max_range))
+        near = self._culled(centre, reach)
+        if near is None:
             return out
-        idx = np.asarray(idx)
-        if len(idx) < len(ox):
-            ox, oy = ox[idx], oy[idx]
+        ox, oy = near
         if robot.shape == "circle":
             d = np.sqrt(_circle_min_d2(xy[0], xy[1], ox, oy)) - robot.radius
         else:
