@@ -76,6 +76,28 @@ def test_prefer_clearance_falls_back_when_the_margin_closes_the_gap() -> None:
     assert np.hypot(*(plain.points - pillar).T).min() <= 1.0 + 1e-9
 
 
+def test_prefer_clearance_halves_a_margin_too_wide_for_the_gap() -> None:
+    # two rooms joined by a corridor five cells wide: a 4 m margin closes it, 2 m does not
+    rows = ["." * 21 if 4 <= r <= 8 else "." * 6 + "#" * 9 + "." * 6 for r in range(13)]
+    grid = gn.OccupancyGrid.from_ascii(rows, resolution=1.0)
+    occupied = np.argwhere(grid.occupied)
+    walls = np.column_stack(grid.cell_to_world(occupied[:, 0], occupied[:, 1]))
+
+    def clearance(path) -> float:
+        gaps = path.points[:, None, :] - walls[None, :, :]
+        return float(np.hypot(gaps[..., 0], gaps[..., 1]).min())
+
+    base = AStar(robot_radius=0.0)
+    start, goal = (0.5, 4.5), (20.5, 4.5)  # level with the corridor's edge row
+    # without halving the plain path runs along the corridor's edge, a cell from the wall
+    assert clearance(PreferClearance(base, 4.0).plan(grid, start, goal)) == pytest.approx(1.0)
+    # halved once, the 2 m margin fits: the path keeps more than 2 m from every wall cell
+    for halvings in (1, 2):
+        path = PreferClearance(base, 4.0, halvings=halvings).plan(grid, start, goal)
+        assert clearance(path) > 2.0
+        assert path.cost == pytest.approx(AStar(robot_radius=2.0).plan(grid, start, goal).cost)
+
+
 def test_file_maps_prefer_a_cell_diagonal_of_clearance(tmp_path) -> None:
     from groundnav.maps import ros
 

@@ -79,6 +79,9 @@ def test_turtlebot3_small_robot_reaches_the_goal(shared_data, objective):
     trace = run(_turtlebot3(shared_data, objective))
     assert trace.outcome == Outcome.REACHED, trace.reason
     assert trace.metrics.collisions == 0
+    # no creeping: pythonrobotics crept past the pillars at 0.06 m/s on average (82 s) while
+    # follow_path's replan, finding no room for its whole margin between them, hugged them
+    assert trace.metrics.path_length / trace.metrics.time > 0.15
 
 
 @pytest.mark.parametrize("objective", OBJECTIVES)

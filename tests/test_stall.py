@@ -34,7 +34,7 @@ def _ctx(pose: Pose, path: np.ndarray) -> SimpleNamespace:
                            robot=SimpleNamespace(limits=LIMITS, footprint_radius=0.3,
                                                  inscribed_radius=0.3),
                            remaining_path=lambda: path,
-                           replan_with_clearance=lambda margin: False)
+                           replan_with_clearance=lambda margin, halvings=0: False)
 
 
 def test_follow_path_steers_on_the_pure_pursuit_arc() -> None:
@@ -61,7 +61,7 @@ def test_follow_path_replans_with_room_for_the_corners_first() -> None:
     margins: list[float] = []
     ctx = _ctx(Pose(0.0, 0.0, 0.0), np.array([[0.0, 0.0], [5.0, 0.0]]))
     ctx.robot.footprint_radius, ctx.robot.inscribed_radius = 0.5, 0.3  # a 0.8 x 0.6 box
-    ctx.replan_with_clearance = lambda margin: margins.append(margin) or True
+    ctx.replan_with_clearance = lambda margin, halvings=0: margins.append(margin) or True
     override = FollowPath().start(ctx)
     assert margins == [pytest.approx(0.2 + FollowPath().clearance)]
     assert override.twist == Twist(0.3, 0.0) and override.steer is not None

@@ -1064,11 +1064,12 @@ class _Run:
         self._adopt(new, self.k + 1)
         return True
 
-    def replan_with_clearance(self, margin: float) -> bool:
+    def replan_with_clearance(self, margin: float, halvings: int = 0) -> bool:
         """Plan from the robot preferring ``margin`` m more inflation than the run's planner
-        (:class:`~groundnav.planning.factories.PreferClearance`, falling back to the plain
-        radius where the margin closes the way) and adopt the path; whether one was adopted
-        (never with the D* Lite replanner or a planner without a grid radius)."""
+        (:class:`~groundnav.planning.factories.PreferClearance`: the run's own margin plus
+        ``margin``, halved up to ``halvings`` times and then the plain radius where it closes
+        the way) and adopt the path; whether one was adopted (never with the
+        D* Lite replanner or a planner without a grid radius)."""
         if self.path is None or self.replanner is not None:
             return False
         base = self.planner
@@ -1077,14 +1078,14 @@ class _Run:
         if not hasattr(base, "robot_radius"):
             return False
         self.plan_work = 0
+        wide = PreferClearance(base, margin, halvings=halvings)
         try:
-            path, work = plan_from_robot(PreferClearance(base, margin), self.grid, self.xy,
-                                         self.sc.goal)
+            path, work = plan_from_robot(wide, self.grid, self.xy, self.sc.goal)
         except PlanningError as exc:
             self.rec.event(self.t, "replan_failed", f"with {margin:g} m clearance: {exc}")
             return False
-        self.rec.event(self.t, "replan", f"preferring {margin:g} m more clearance: new path of "
-                                         f"{path.cost:.2f} m ({work} nodes expanded)")
+        self.rec.event(self.t, "replan", f"preferring up to {margin:g} m more clearance: new "
+                                         f"path of {path.cost:.2f} m ({work} nodes expanded)")
         self._adopt(path, self.k + 1)
         return True
 

@@ -329,9 +329,10 @@ class RecoveryContext(Protocol):
         """Whether the controller tracks the global path itself (Regulated Pure Pursuit)."""
         ...
 
-    def replan_with_clearance(self, margin: float) -> bool:
+    def replan_with_clearance(self, margin: float, halvings: int = 0) -> bool:
         """Plan a global path from the robot preferring ``margin`` m more clearance than the
-        run's planner keeps, and adopt it; whether one was adopted."""
+        run's planner keeps (halved up to ``halvings`` times where it closes the way), and
+        adopt it; whether one was adopted."""
         ...
 
 
@@ -533,7 +534,9 @@ class FollowPath:
     preferring the footprint's circumradius less its inscribed radius (what a rectangle's
     corners need in any heading, 0 for a disc) plus ``clearance`` m more than the run's
     planner keeps (the plain path hugs the inflated obstacles: what the controller stalled
-    beside); where that margin closes the way, the plain path. Applies only to runs with a
+    beside); where that margin closes the way, half of it, then a quarter (``halvings``), so a
+    gap too narrow for the whole margin is still passed near its middle; the plain path only
+    where even that closes the way. Applies only to runs with a
     global path and a controller that does not track it itself (a path follower stalled on
     it gains nothing from another).
     """
@@ -543,6 +546,7 @@ class FollowPath:
     lookahead: float = 0.6
     turn_in_place: float = math.pi / 4
     clearance: float = 0.15
+    halvings: int = 2
     name: str = "follow_path"
 
     @classmethod
@@ -562,7 +566,7 @@ class FollowPath:
         robot = ctx.robot
         corners = getattr(robot, "footprint_radius", 0.0) - getattr(robot, "inscribed_radius",
                                                                      0.0)
-        ctx.replan_with_clearance(max(corners, 0.0) + self.clearance)
+        ctx.replan_with_clearance(max(corners, 0.0) + self.clearance, self.halvings)
 
         def steer(c: RecoveryContext) -> Twist | None:
             return self.steer(c, origin)

@@ -62,11 +62,16 @@ class PreferClearance:
     cell_diagonals : float
         Further preferred inflation in diagonals of the planned grid's cells (sqrt(2) x
         resolution each), for maps whose obstacles are cells.
+    halvings : int
+        How many times to halve the extra inflation and try again before the plain planner:
+        a gap too narrow for the whole margin is then passed with as much of it as fits
+        (to within a quarter of it with 2), not hugging an obstacle.
     """
 
     planner: GridPlanner | ThetaStar
     margin: float
     cell_diagonals: float = 0.0
+    halvings: int = 0
 
     @property
     def name(self) -> str:
@@ -105,16 +110,17 @@ class PreferClearance:
     def plan_counted(self, grid: OccupancyGrid, start: Any, goal: Any) -> tuple[Path, int]:
         """:meth:`plan` and the nodes a failed margin search expanded first (0 if none); a
         NoPathFound raised carries both searches' nodes in ``expanded``."""
-        wide_r = self.radii(grid.resolution)[0]
-        extra = wide_r - self.planner.robot_radius
-        moved = {"robot_radius": wide_r}
-        if hasattr(self.planner, "inflation_radius"):  # graded costs move out with the margin
-            moved["inflation_radius"] = self.planner.inflation_radius + extra
-        wide = replace(self.planner, **moved)
-        try:
-            return wide.plan(grid, start, goal), 0
-        except (NoPathFound, StartOccupied, GoalOccupied) as exc:
-            failed = int(getattr(exc, "expanded", 0))
+        full = self.radii(grid.resolution)[0] - self.planner.robot_radius
+        failed = 0
+        for k in range(self.halvings + 1):
+            extra = full / 2.0**k
+            moved = {"robot_radius": self.planner.robot_radius + extra}
+            if hasattr(self.planner, "inflation_radius"):  # graded costs move out with it
+                moved["inflation_radius"] = self.planner.inflation_radius + extra
+            try:
+                return replace(self.planner, **moved).plan(grid, start, goal), failed
+            except (NoPathFound, StartOccupied, GoalOccupied) as exc:
+                failed += int(getattr(exc, "expanded", 0))
         try:
             return self.planner.plan(grid, start, goal), failed
         except NoPathFound as exc:
