@@ -132,10 +132,12 @@ def test_a_creeping_controller_is_carried_along_its_path_through_the_gap() -> No
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("episode", [294, 569, 792, 797])
+@pytest.mark.parametrize("episode", [294, 569, 792, 797, 4479])
 def test_soak_episodes_that_crept_to_a_halt_now_reach_the_goal(soak, episode: int) -> None:
     # 294: rectangle, dijkstra, pythonrobotics; 569: circle, no global planner, ros; 792:
-    # circle, dijkstra, ros (a U-turn round a wall end); 797: rectangle, astar, fox1997
+    # circle, dijkstra, ros (a U-turn round a wall end); 797: rectangle, astar, fox1997;
+    # 4479: circle, no global planner, ros (follow_path's margin, too wide for the gap, is
+    # now halved, not dropped)
     record, _ = soak.run_episode(0, episode)
     assert record["outcome"] == "reached", record["reason"]
     assert record["silent_collisions"] == 0 and record["goal_left_m"] <= 0.5

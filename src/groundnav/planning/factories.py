@@ -108,8 +108,8 @@ class PreferClearance:
         return self.plan_counted(grid, start, goal)[0]
 
     def plan_counted(self, grid: OccupancyGrid, start: Any, goal: Any) -> tuple[Path, int]:
-        """:meth:`plan` and the nodes a failed margin search expanded first (0 if none); a
-        NoPathFound raised carries both searches' nodes in ``expanded``."""
+        """:meth:`plan` and the nodes the failed margin searches expanded first (0 if none);
+        a NoPathFound raised carries every search's nodes in ``expanded``."""
         full = self.radii(grid.resolution)[0] - self.planner.robot_radius
         failed = 0
         for k in range(self.halvings + 1):
