@@ -58,12 +58,15 @@ def test_follow_path_steers_on_the_pure_pursuit_arc() -> None:
 
 
 def test_follow_path_replans_with_room_for_the_corners_first() -> None:
-    margins: list[float] = []
+    calls: list[tuple[float, int]] = []
     ctx = _ctx(Pose(0.0, 0.0, 0.0), np.array([[0.0, 0.0], [5.0, 0.0]]))
     ctx.robot.footprint_radius, ctx.robot.inscribed_radius = 0.5, 0.3  # a 0.8 x 0.6 box
-    ctx.replan_with_clearance = lambda margin, halvings=0: margins.append(margin) or True
+    ctx.replan_with_clearance = lambda margin, halvings=0: calls.append((margin,
+                                                                         halvings)) or True
     override = FollowPath().start(ctx)
-    assert margins == [pytest.approx(0.2 + FollowPath().clearance)]
+    assert [m for m, _ in calls] == [pytest.approx(0.2 + FollowPath().clearance)]
+    # and it lets the margin be halved where a gap is too narrow for it, not dropped
+    assert [h for _, h in calls] == [FollowPath().halvings] and FollowPath().halvings == 2
     assert override.twist == Twist(0.3, 0.0) and override.steer is not None
 
 
