@@ -72,6 +72,7 @@ from groundnav.navigation.build import (
 from groundnav.navigation.mapping import LiveMap
 from groundnav.navigation.recovery import (
     CirclingDetector,
+    DetourMeter,
     FaceSubgoal,
     OscillationDetector,
     Override,
@@ -119,6 +120,10 @@ OVERSHOOT_TIME = 0.5
 CREEP_SPEED = 0.1
 CREEP_YAW_RATE = 0.25
 CREEP_TIME = 4.0
+#: A DWA run that drives this far (m) without coming ``stuck_distance`` nearer the goal along
+#: its path has lost its way (:class:`~groundnav.navigation.recovery.DetourMeter`): it goes on
+#: with ``local_planner.fallback_objective`` (:meth:`_Run._fall_back`).
+DETOUR_DRIVE = 9.0
 
 
 class _Finished(Exception):
@@ -310,6 +315,7 @@ class _Run:
         self.standstill = StandstillDetector()
         self.pinned_early = False  # a pinned robot took early rungs since the last progress
         self.circling = CirclingDetector(self.nav.stuck_distance)
+        self.detour = DetourMeter(self.nav.stuck_distance, DETOUR_DRIVE)
         self.closest: tuple[float, float] | None = None  # (distance to goal, since) _closing
         self.past_goal = False  # the robot drove past the final goal (see _overshot)
         self.overshoot_since: float | None = None  # since when it has not been turning back
@@ -870,20 +876,27 @@ class _Run:
         if self.override is not None:
             return
         nav, tn = self.nav, self.t + self.dt
+        rest = self.mgr.remaining_path()
+        to_go = _remaining_length(rest, self.xy) if len(rest) >= 2 else math.inf
+        if (self.path is not None and self._fallback() is not None
+                and self.detour.update(to_go, abs(self.twist.v) * self.dt, self.path)):
+            self._fall_back(tn, f"drove {DETOUR_DRIVE:g} m without coming "
+                                f"{nav.stuck_distance:g} m nearer the goal along its path")
+            self.detour.reset()
         osc = self.oscillation.update(tn, self.xy, cmd.v, cmd.omega)
         no_progress = self.progress.stuck(self.xy, tn)
         if self.progress.progressed:
             self.ladder.reset()
             self.pinned_early = False
         standing = self.standstill.update(tn, cmd.v, cmd.omega)
-        rest = self.mgr.remaining_path()
-        to_go = _remaining_length(rest, self.xy) if len(rest) >= 2 else math.inf
         circling = self.circling.update(self.xy, self.pose.yaw, self.mgr.current(), self.goal,
                                         to_go, self.path)
         if circling and nav.recovery and not (no_progress or osc):
+            self._fall_back(tn, "looped round without nearing its sub-goal")
             self._break_orbit(tn)
             return
         if self._overshot(tn) and nav.recovery and not (no_progress or osc):
+            self._fall_back(tn, "drove past the goal")
             self._face_subgoal(tn, "overshot: drove past the goal and is not turning back")
             return
         if not self._closing(tn) and nav.recovery and not (no_progress or osc):
@@ -957,6 +970,34 @@ class _Run:
             self.closest = (d, t)
         return t - self.closest[1] < self.nav.stuck_time - 1e-9
 
+    def _fallback(self) -> str | None:
+        """The objective :meth:`_fall_back` would switch to, or None: the scenario names none,
+        the controller is not a DWA, or it already drives with that objective."""
+        name = getattr(self.sc.local_planner, "fallback_objective", None)
+        c = self.controller
+        if name is None or not isinstance(c, DWAPlanner) or c.config.objective == name:
+            return None
+        return name
+
+    def _fall_back(self, tn: float, why: str) -> None:
+        """The run's DWA objective lost its way (``why``): drive with the scenario's
+        ``local_planner.fallback_objective`` (default ``ros``) for the rest of the run.
+
+        A goal-heading objective (``pythonrobotics``, ``fox1997``) scores a gap its path takes
+        by its obstacle term, which there outweighs the largest heading cost: it turns away
+        and flies off, orbits, or creeps at the gap's mouth, and nothing it does next changes
+        that balance. ROS dwa_local_planner's critics score distance to the path and progress
+        along it, so the same window follows the path through the gap. The switch is for
+        good: handing back would return to the balance that failed.
+        """
+        name = self._fallback()
+        if name is None:
+            return
+        old = self.controller.config.objective
+        self.controller = DWAPlanner(config=replace(self.controller.config, objective=name))
+        self.rec.recoveries += 1
+        self.rec.event(tn, "recovery", f"fallback_objective {name} (the {old} objective {why})")
+
     def _dwa_alone_planner(self) -> Any | None:
         return self._ladder_behaviour("plan_on_sensed")
 
@@ -969,6 +1010,7 @@ class _Run:
         """DWA alone stopped closing on the goal (:meth:`_closing`; a local method, it can be
         trapped or led off where the way round is long): ``plan_on_sensed`` now, outside the
         ladder. When no path is found the count starts again."""
+        self._fall_back(tn, "stopped closing on the goal")
         behaviour = self._dwa_alone_planner()
         self.closest = None
         self.t = tn
@@ -990,6 +1032,7 @@ class _Run:
         """The robot crept: start :meth:`_unstick`'s behaviour (outside the ladder's turn);
         the progress checker keeps its reference, so the ladder still escalates when that
         gets nowhere."""
+        self._fall_back(tn, "crept")
         self.creep.reset()
         self.t = tn
         behaviour = self._unstick()

@@ -285,6 +285,45 @@ class CirclingDetector:
         return abs(self._turned) >= 2.0 * math.pi * self.turns
 
 
+@dataclass
+class DetourMeter:
+    """Metres driven since the robot last came ``distance`` m nearer the goal along its path;
+    a detour when that exceeds ``limit``.
+
+    A goal-heading DWA that turns away from a gap its path takes (its obstacle term outweighs
+    its heading term there) flies off at speed. The progress checker sees it moving, and the
+    circling detector sees no loop while it drives off and back. ``to_go`` (the length left
+    along the path) does not fall all that while. A new path starts the count again.
+
+    Examples
+    --------
+    >>> meter = DetourMeter(distance=0.5, limit=9.0)
+    >>> path = object()
+    >>> [meter.update(to_go, 1.0, path) for to_go in (10.0, 9.8, 10.5, 11.0)]
+    [False, False, False, False]
+    >>> any(meter.update(12.0, 1.0, path) for _ in range(7)), meter.update(9.0, 1.0, path)
+    (True, False)
+    """
+
+    distance: float = 0.5
+    limit: float = 9.0
+    _best: float = math.inf
+    _driven: float = 0.0
+    _path: Any = None
+
+    def reset(self) -> None:
+        """Start counting again (at the next update)."""
+        self._best, self._driven, self._path = math.inf, 0.0, None
+
+    def update(self, to_go: float, moved: float, path: Any) -> bool:
+        """Record ``moved`` m driven with ``to_go`` m left along ``path``; True on a detour."""
+        if path is not self._path or to_go <= self._best - self.distance:
+            self._best, self._driven, self._path = to_go, 0.0, path
+        else:
+            self._driven += moved
+        return self._driven > self.limit
+
+
 class RecoveryContext(Protocol):
     """What a behaviour may read and do: the navigator's run implements it."""
 

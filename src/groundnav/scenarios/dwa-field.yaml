@@ -15,7 +15,7 @@ global_planner: {type: none, inflation_margin: 0.0}
 local_planner: {type: dwa, objective: pythonrobotics, v_resolution: 0.01,
                 yaw_rate_resolution_deg: 0.1, dt: 0.1, predict_time: 3.0,
                 to_goal_cost_gain: 0.15, speed_cost_gain: 1.0, obstacle_cost_gain: 1.0,
-                stop_check: false}
+                stop_check: false, fallback_objective: null}
 navigation: {follow_global: false, goal_tolerance: 1.0, max_time: 120}
 sensor: {range: 5.0}
 seed: 0

@@ -258,6 +258,13 @@ class LocalPlannerSpec(BaseModel):
     admissible motions ends in a standstill, not a collision. The classic scenarios
     (two-walls, dwa-field, subgoal-12x12) set it false: PythonRobotics' and Fox et al.'s DWA
     check only the horizon, and those runs reproduce them.
+
+    ``fallback_objective`` (DWA, default ``ros``): once the run's objective stops closing on
+    the goal (it orbits, drives past the goal, creeps, or drives 9 m without gaining on the
+    path; see :meth:`~groundnav.navigation.navigator.Navigator`), the navigator drives with
+    this objective for the rest of the run. A goal-heading objective can lose a gap its path
+    takes to its obstacle term and fly off round it; the ``ros`` critics follow the path. The
+    classic scenarios set it null, so their runs stay the paper's and PythonRobotics' DWA.
     """
 
     model_config = _STRICT
@@ -275,6 +282,9 @@ class LocalPlannerSpec(BaseModel):
     stop_check: bool = Field(True, description=(
         "DWA: admit a motion only if the robot can still stop after it (the classic "
         "scenarios set false, as PythonRobotics and Fox et al. do not)"))
+    fallback_objective: str | None = Field("ros", description=(
+        "DWA: the objective the navigator drives with for the rest of the run once this "
+        "one stops closing on the goal; null keeps the objective (the classic scenarios)"))
     params: dict[str, float | int | str | bool] = Field(default_factory=dict)
 
     @field_validator("type")
@@ -286,6 +296,11 @@ class LocalPlannerSpec(BaseModel):
     @classmethod
     def _objective(cls, v: str) -> str:
         return _registered(v, OBJECTIVES)
+
+    @field_validator("fallback_objective")
+    @classmethod
+    def _fallback_objective(cls, v: str | None) -> str | None:
+        return None if v is None else _registered(v, OBJECTIVES)
 
     @field_validator("v_resolution")
     @classmethod

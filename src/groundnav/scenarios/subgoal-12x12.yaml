@@ -19,7 +19,7 @@ global_planner: {type: dijkstra, inflation_margin: 0.0}
 local_planner: {type: dwa, objective: pythonrobotics, v_resolution: 0.01,
                 yaw_rate_resolution_deg: 0.5, dt: 0.1, predict_time: 3.0,
                 to_goal_cost_gain: 0.15, speed_cost_gain: 1.0, obstacle_cost_gain: 1.0,
-                stop_check: false}
+                stop_check: false, fallback_objective: null}
 navigation: {follow_global: true, subgoal_mode: stride, waypoint_stride: 1, lookahead: 1.5,
              subgoal_tolerance: 0.5, goal_tolerance: 0.5, max_time: 120}
 sensor: {range: 3.0}
