@@ -170,6 +170,15 @@ def test_tuning_with_the_scenarios_own_parameters_drives_like_a_run() -> None:
     np.testing.assert_allclose(env.trace.poses, trace.poses, atol=1e-6)
 
 
+def test_tuning_keeps_the_agents_objective_for_the_whole_run() -> None:
+    # a scenario that would fall back to the ros critics mid-run does not in the tuning env:
+    # the agent chooses the DWA
+    sc = _short(max_time=30.0).with_overrides({"local_planner.fallback_objective": "ros"})
+    env = DWATuningEnv(sc)
+    assert env.scenario.local_planner.fallback_objective is None
+    assert sc.local_planner.fallback_objective == "ros"
+
+
 def test_tuning_random_episode_ends_with_an_outcome() -> None:
     env = DWATuningEnv(_short(max_time=30.0))
     env.action_space.seed(0)

@@ -2,7 +2,9 @@
 replay identically, outcome, counters, poses and twists (to 1e-9).
 
 The cases (dwa-field under the three objectives, subgoal-12x12 in four sub-goal modes, ten BARN
-worlds for both robots) and their recording script are in tests/golden/.
+worlds for both robots) and their recording script are in tests/golden/. Options added since
+they were recorded are stored at the values that keep the recorded behaviour
+(``local_planner.stop_check: false``, ``local_planner.fallback_objective: null``).
 """
 
 from __future__ import annotations

@@ -62,6 +62,10 @@ class DWATuningEnv(GroundnavEnv):
                  params: dict[str, tuple[float, float, bool]] | None = None,
                  **kwargs: Any) -> None:
         super().__init__(scenario, **kwargs)
+        # the agent chooses the DWA: no fallback objective takes over from it mid-run
+        self._tasks = [t.with_overrides({"local_planner.fallback_objective": None})
+                       for t in self._tasks]
+        self.scenario = self._tasks[0]
         if not (math.isfinite(interval) and interval > 0):
             raise ConfigError(f"interval must be a finite number of seconds > 0, got "
                               f"{interval!r}")

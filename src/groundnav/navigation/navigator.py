@@ -33,6 +33,9 @@ sequence of small steps of :class:`_Run`:
    ``stuck_distance`` m closer to the goal in ``stuck_time`` s (DWA alone, moving but lost)
    plans one on the sensed map (``plan_on_sensed``). An override that has to stop for
    safety brakes to a standstill when that stop is clear, else the controller takes over.
+   A DWA run that loses its way in any of these ways, or drives ``DETOUR_DRIVE`` m without
+   coming ``stuck_distance`` m nearer the goal along its path, goes on with the objective
+   ``local_planner.fallback_objective`` names (default ``ros``) for the rest of the run.
 
 The run ends when the goal is within ``goal_tolerance`` (reached), on collision, at ``max_time``
 (timeout), when the recovery ladder is exhausted (stuck) or when no global path exists

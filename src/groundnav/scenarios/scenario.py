@@ -261,7 +261,7 @@ class LocalPlannerSpec(BaseModel):
 
     ``fallback_objective`` (DWA, default ``ros``): once the run's objective stops closing on
     the goal (it orbits, drives past the goal, creeps, or drives 9 m without gaining on the
-    path; see :meth:`~groundnav.navigation.navigator.Navigator`), the navigator drives with
+    path; see :mod:`groundnav.navigation.navigator`), the navigator drives with
     this objective for the rest of the run. A goal-heading objective can lose a gap its path
     takes to its obstacle term and fly off round it; the ``ros`` critics follow the path. The
     classic scenarios set it null, so their runs stay the paper's and PythonRobotics' DWA.
