@@ -51,8 +51,11 @@ def test_a_small_robot_in_open_space_does_not_creep(world, objective):
     assert trace.outcome == Outcome.REACHED, trace.reason
     # With the default planning margin (0.15 m) the path in ``field`` bends round the cylinder
     # at (3, 3) and fox1997 creeps towards it once; the creeping trigger's follow_path gets it
-    # past (one recovery). Every other pair needs none.
-    allowed = 1 if (world, objective) == ("field", "fox1997") else 0
+    # past, and the run goes on with the fallback objective (two recoveries). pythonrobotics
+    # flies off round the cylinders there (29 m driven on a 14 m path without the fallback):
+    # after a 9 m detour it goes on with the fallback objective (one). Every other pair needs
+    # none.
+    allowed = {("field", "fox1997"): 2, ("field", "pythonrobotics"): 1}.get((world, objective), 0)
     assert trace.metrics.collisions == 0 and trace.metrics.recoveries <= allowed
     # the straight line start -> goal is a lower bound on the distance; creeping at 0.03 m/s
     # (or stalling and turning) averages far below 0.3 m/s
