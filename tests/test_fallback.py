@@ -109,6 +109,16 @@ def test_a_detour_along_the_path_triggers_the_fallback() -> None:
     assert driven > DETOUR_DRIVE
 
 
+def test_no_fallback_with_recovery_off() -> None:
+    # the same detour as above, but navigation.recovery false: the run keeps its objective
+    data = get_scenario("subgoal-12x12").model_dump(mode="json")
+    data["local_planner"]["fallback_objective"] = "ros"
+    data["navigation"]["recovery"] = False
+    trace = gn.run(validate_dict(data, source="t"))
+    assert trace.outcome.value == "reached" and trace.metrics.path_length > 2 * DETOUR_DRIVE
+    assert not [e for e in trace.events if e.message.startswith("fallback_objective")]
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("episode", [837, 3507, 4631, 7769])
 def test_soak_episodes_that_flew_off_or_crept_reach_the_goal_with_the_fallback(

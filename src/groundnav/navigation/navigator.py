@@ -881,7 +881,7 @@ class _Run:
         nav, tn = self.nav, self.t + self.dt
         rest = self.mgr.remaining_path()
         to_go = _remaining_length(rest, self.xy) if len(rest) >= 2 else math.inf
-        if (self.path is not None and self._fallback() is not None
+        if (nav.recovery and self.path is not None and self._fallback_name() is not None
                 and self.detour.update(to_go, abs(self.twist.v) * self.dt, self.path)):
             self._fall_back(tn, f"drove {DETOUR_DRIVE:g} m without coming "
                                 f"{nav.stuck_distance:g} m nearer the goal along its path")
@@ -973,10 +973,10 @@ class _Run:
             self.closest = (d, t)
         return t - self.closest[1] < self.nav.stuck_time - 1e-9
 
-    def _fallback(self) -> str | None:
+    def _fallback_name(self) -> str | None:
         """The objective :meth:`_fall_back` would switch to, or None: the scenario names none,
         the controller is not a DWA, or it already drives with that objective."""
-        name = getattr(self.sc.local_planner, "fallback_objective", None)
+        name = self.sc.local_planner.fallback_objective
         c = self.controller
         if name is None or not isinstance(c, DWAPlanner) or c.config.objective == name:
             return None
@@ -993,7 +993,7 @@ class _Run:
         along it, so the same window follows the path through the gap. The switch is for
         good: handing back would return to the balance that failed.
         """
-        name = self._fallback()
+        name = self._fallback_name()
         if name is None:
             return
         old = self.controller.config.objective
