@@ -991,10 +991,7 @@ class _Run:
         and flies off, orbits, or creeps at the gap's mouth, and nothing it does next changes
         that balance. ROS dwa_local_planner's critics score distance to the path and progress
         along it, so the same window follows the path through the gap. The switch is for
-        good: handing back would return to the balance that failed. The path is planned
-        afresh from where the robot is: the lost objective has left it off the old one, often
-        beside an obstacle, and the path critics would pull it back across to the old path's
-        nearest point, cutting the corner onto what lies between.
+        good: handing back would return to the balance that failed.
         """
         name = self._fallback_name()
         if name is None:
@@ -1003,7 +1000,6 @@ class _Run:
         self.controller = DWAPlanner(config=replace(self.controller.config, objective=name))
         self.rec.recoveries += 1
         self.rec.event(tn, "recovery", f"fallback_objective {name} (the {old} objective {why})")
-        self.replan(f"fallback_objective {name}")
 
     def _dwa_alone_planner(self) -> Any | None:
         return self._ladder_behaviour("plan_on_sensed")
