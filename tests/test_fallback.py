@@ -100,7 +100,8 @@ def test_a_detour_along_the_path_triggers_the_fallback() -> None:
     data["local_planner"]["fallback_objective"] = "ros"
     trace = gn.run(validate_dict(data, source="t"))
     assert trace.outcome.value == "reached"
-    msgs = [e.message for e in trace.events if e.message.startswith("fallback_objective")]
+    msgs = [e.message for e in trace.events
+            if e.kind == "recovery" and e.message.startswith("fallback_objective")]
     assert msgs == [f"fallback_objective ros (the pythonrobotics objective drove "
                     f"{DETOUR_DRIVE:g} m without coming 0.5 m nearer the goal along its path)"]
     k = next(e.time for e in trace.events if e.message.startswith("fallback_objective"))
