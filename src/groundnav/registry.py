@@ -196,6 +196,7 @@ RECOVERIES = Registry(
         "follow_path": "groundnav.navigation.recovery:FollowPath.from_scenario",
         "plan_on_sensed": "groundnav.navigation.recovery:PlanOnSensed.from_scenario",
         "replan": "groundnav.navigation.recovery:Replan.from_scenario",
+        "retrace": "groundnav.navigation.recovery:Retrace.from_scenario",
         "rotate": "groundnav.navigation.recovery:Rotate.from_scenario",
         "skip_subgoal": "groundnav.navigation.recovery:SkipSubgoal.from_scenario",
         "wait": "groundnav.navigation.recovery:Wait.from_scenario",

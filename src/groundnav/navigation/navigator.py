@@ -29,9 +29,12 @@ sequence of small steps of :class:`_Run`:
    turning back (overshooting), brakes and turns the robot to face it; creeping for
    ``CREEP_TIME`` s starts the ladder's ``follow_path`` (``plan_on_sensed`` without a global
    path) at once; standing still within ``PINNED_CLEARANCE`` of an obstacle (it braked
-   against it) takes the next rung at once; a run without a global path that has not come
-   ``stuck_distance`` m closer to the goal in ``stuck_time`` s (DWA alone, moving but lost)
-   plans one on the sensed map (``plan_on_sensed``). An override that has to stop for
+   against it) takes the next rung at once; a standing robot whose turn or path-following
+   override stops at once and that cannot turn in place by ``HEMMED_TURN`` either way is
+   hemmed in and retraces its track at once (``retrace``, when the ladder has it); a run
+   without a global path that has not come ``stuck_distance`` m closer to the goal in
+   ``stuck_time`` s (DWA alone, moving but lost) plans one on the sensed map
+   (``plan_on_sensed``). An override that has to stop for
    safety brakes to a standstill when that stop is clear, else the controller takes over.
    A DWA run that loses its way in any of these ways, or drives ``DETOUR_DRIVE`` m without
    coming ``stuck_distance`` m nearer the goal along its path, goes on with the objective
@@ -110,6 +113,11 @@ STOPPED_YAW_RATE = 0.05
 #: this close (m) to an obstacle it knows is pinned there: it braked against it and its
 #: objective scores standing best, so recovery starts at once instead of after ``stuck_time``.
 PINNED_CLEARANCE = 0.05
+#: Overrides whose stop at their first step, from a standstill, in a robot that cannot turn in
+#: place either, means it is hemmed in: it retraces its track (:meth:`_Run._retrace_hemmed`).
+HEMMED_BY = ("follow_path", "face_subgoal", "rotate")
+#: The turn in place (rad) either way a hemmed-in robot cannot make (:meth:`_Run._turn_clear`).
+HEMMED_TURN = math.pi / 4
 #: Spacing (m) of the poses at which a recovery motion and its braking are checked; the bound
 #: between them (:func:`~groundnav.navigation.sweep.motion_bound`) is exact or costs at most
 #: half of it.
@@ -317,6 +325,7 @@ class _Run:
         self.oscillation = OscillationDetector()
         self.standstill = StandstillDetector()
         self.pinned_early = False  # a pinned robot took early rungs since the last progress
+        self.retraced = False  # retraced since the last progress (see _retrace_hemmed)
         self.circling = CirclingDetector(self.nav.stuck_distance)
         self.detour = DetourMeter(self.nav.stuck_distance, DETOUR_DRIVE)
         self.closest: tuple[float, float] | None = None  # (distance to goal, since) _closing
@@ -733,6 +742,8 @@ class _Run:
                                f"{kind} stopped: it would hit a known obstacle"
                                + ("; braking to a stop" if brake else
                                   "; the controller takes over" if moving else ""))
+                if not moving and self._retrace_hemmed(kind):
+                    return self.command(sub)
                 if brake:
                     self.override = self._brake(cmd)
                 if not moving or brake:
@@ -891,6 +902,7 @@ class _Run:
         if self.progress.progressed:
             self.ladder.reset()
             self.pinned_early = False
+            self.retraced = False
         standing = self.standstill.update(tn, cmd.v, cmd.omega)
         circling = self.circling.update(self.xy, self.pose.yaw, self.mgr.current(), self.goal,
                                         to_go, self.path)
@@ -1045,6 +1057,36 @@ class _Run:
                                        f"{CREEP_TIME:g} s)")
         self.override = behaviour.start(self)
 
+    def _retrace_hemmed(self, kind: str) -> bool:
+        """A standing robot whose turn or path-following override stopped at once, and that
+        cannot turn in place by :data:`HEMMED_TURN` either way, is hemmed in (a rectangle in
+        a wedge, or at a wall at an angle): start the ladder's ``retrace`` now, once until
+        the robot makes progress again; whether it started."""
+        if kind not in HEMMED_BY or self.retraced or not self.nav.recovery:
+            return False
+        if self.can_spin() or self._turn_clear(HEMMED_TURN) or self._turn_clear(-HEMMED_TURN):
+            return False  # it can turn in place: the ladder's rotate gets it out
+        behaviour = self._ladder_behaviour("retrace")
+        if behaviour is None:
+            return False
+        override = behaviour.start(self)
+        if override is None:
+            return False
+        self.retraced = True
+        self.rec.recoveries += 1
+        self.rec.event(self.t, "recovery", f"retrace ({kind} could not start: hemmed in)")
+        self.override = override
+        return True
+
+    def _turn_clear(self, angle: float) -> bool:
+        """Whether the footprint stays clear of what the robot knows turning in place by
+        ``angle`` rad from its heading (poses every 0.01 rad)."""
+        steps = max(2, math.ceil(abs(angle) / 0.01) + 1)
+        poses = np.repeat(self.pose.as_array()[None, :], steps, axis=0)
+        poses[:, 2] += np.linspace(0.0, angle, steps)
+        here = self.local_obs.clearance(poses, self.robot)
+        return bool(float(np.min(here)) > self.parts.safety_margin)
+
     def _pinned(self) -> bool:
         """Whether the robot stands within :data:`PINNED_CLEARANCE` of an obstacle it knows."""
         here = self.local_obs.clearance(self.pose.as_array()[None, :], self.robot)
@@ -1100,6 +1142,17 @@ class _Run:
     # ------------------------------------------------------------------ RecoveryContext
     def subgoal(self) -> np.ndarray:
         return self.mgr.current()
+
+    def can_spin(self) -> bool:
+        """Whether the disc the footprint sweeps turning in place keeps more than
+        :data:`PINNED_CLEARANCE` from every obstacle the robot knows."""
+        disc = replace(self.robot, shape="circle", radius=self.robot.footprint_radius)
+        here = self.local_obs.clearance(self.pose.as_array()[None, :], disc)
+        return bool(float(np.min(here)) > max(PINNED_CLEARANCE, self.parts.safety_margin))
+
+    def driven(self) -> tuple[np.ndarray, np.ndarray]:
+        return (np.asarray(self.rec.poses, dtype=float).reshape(-1, 3),
+                np.asarray(self.rec.twists, dtype=float).reshape(-1, 2))
 
     def replan(self, why: str) -> bool:
         if self.path is None:

@@ -328,6 +328,7 @@ class RecoveryContext(Protocol):
     """What a behaviour may read and do: the navigator's run implements it."""
 
     t: float
+    dt: float
     pose: Pose
     twist: Twist
     robot: RobotModel
@@ -366,6 +367,16 @@ class RecoveryContext(Protocol):
     @property
     def controller_follows_path(self) -> bool:
         """Whether the controller tracks the global path itself (Regulated Pure Pursuit)."""
+        ...
+
+    def can_spin(self) -> bool:
+        """Whether the robot can turn a full circle in place here (the disc its footprint
+        sweeps is clear of what it knows)."""
+        ...
+
+    def driven(self) -> tuple[np.ndarray, np.ndarray]:
+        """The poses (N + 1, 3) the robot has been at so far, the start first, and the
+        commands (N + 1, 2) that moved it there (``[i]`` moved pose i - 1 to pose i)."""
         ...
 
     def replan_with_clearance(self, margin: float, halvings: int = 0) -> bool:
@@ -667,6 +678,214 @@ class BackUp:
             return None
         return Override(self.name, Twist(max(min_speed, -self.speed), 0.0),
                         ctx.t + self.duration)
+
+
+def rotation_profile(angle: float, max_rate: float, max_delta_rate: float,
+                     dt: float) -> list[float]:
+    """Yaw rates (rad/s), one per step of ``dt`` s, that turn a standing robot by ``angle``
+    rad and stop: the shortest profile that ramps up and down by ``max_delta_rate``
+    (rad/s^2) per second and is capped by ``max_rate``, scaled down to sum to ``angle``
+    (scaling keeps both limits).
+
+    Examples
+    --------
+    >>> rates = rotation_profile(0.1, 1.0, 1.0, 0.1)
+    >>> [round(r, 3) for r in rates], round(sum(rates) * 0.1, 12)
+    ([0.083, 0.167, 0.25, 0.25, 0.167, 0.083], 0.1)
+    """
+    if angle == 0.0:
+        return []
+    ramp = max_delta_rate * dt
+
+    def shape(n: int) -> np.ndarray:
+        k = np.arange(1, n + 1)
+        return np.minimum(max_rate, ramp * np.minimum(k, n + 1 - k))
+
+    def short(n: int) -> bool:  # n steps turn less than the angle
+        return float(shape(n).sum()) * dt < abs(angle)
+
+    hi = 1
+    while short(hi) and hi < 1 << 24:
+        hi *= 2
+    lo = hi // 2  # short(lo) or lo == 0; the fewest steps lie in (lo, hi]
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        lo, hi = (mid, hi) if short(mid) else (lo, mid)
+    rates = shape(hi)
+    rates *= abs(angle) / (rates.sum() * dt)
+    return [math.copysign(float(r), angle) for r in rates]
+
+
+def reverse_commands(twists: np.ndarray, distance: float, dt: float) -> np.ndarray:
+    """The commands (M, 2) (m/s, rad/s) that drive a robot exactly back along the last
+    ``distance`` m it drove, from the step commands ``twists`` (N + 1, 2) that brought it
+    here (``twists[i]`` moved pose i - 1 to pose i; ``twists[0]`` is the start's).
+
+    The step model turns first and then translates along the new heading (Euler, yaw first:
+    :meth:`groundnav.robot.RobotModel.step`), so the reverse pairs each step's translation
+    with the turn of the step after it: reverse step j is ``(-v[N - j], -omega[N - j + 1])``
+    and brings the robot back to the position it had before step N - j; a last turn restores
+    the heading it had there. Steps without motion are dropped.
+
+    Examples
+    --------
+    >>> reverse_commands(np.array([[0.0, 0.0], [0.5, 0.1], [0.5, 0.2]]), 9.0, 0.1).tolist()
+    [[-0.5, 0.0], [-0.5, -0.2], [0.0, -0.1]]
+    """
+    tw = np.asarray(twists, dtype=float).reshape(-1, 2)
+    n = len(tw) - 1
+    out: list[tuple[float, float]] = []
+    back = 0.0
+    for j in range(n):
+        i = n - j
+        out.append((-tw[i, 0], -tw[i + 1, 1] if i < n else 0.0))
+        back += abs(tw[i, 0]) * dt
+        if back >= distance or i == 1:
+            out.append((0.0, -tw[i, 1]))
+            break
+    cmds = np.asarray(out, dtype=float).reshape(-1, 2)
+    return cmds[(cmds[:, 0] != 0.0) | (cmds[:, 1] != 0.0)]
+
+
+def retrace_targets(start: np.ndarray, cmds: np.ndarray, robot: RobotModel, dt: float,
+                    speed: float) -> np.ndarray:
+    """Poses (M, 3), one per control step, that take the robot from ``start`` along the
+    motion of ``cmds`` (:func:`reverse_commands`) at a pace within its limits.
+
+    The exact poses of the motion are split into legs: straight-line driving in one
+    direction, and turns in place (a run of them becomes one turn by its net angle: every
+    heading in between was turned through there). A drive leg is re-timed along its arc
+    length: the speed ramps up and down by ``max_accel`` a second (less on a bend, where a
+    change of speed changes the yaw rate: at most ``max_delta_yaw_rate`` over the leg's
+    sharpest curvature), braking so that it stops exactly at the leg's end, and is capped by
+    ``speed``, by ``min_speed`` in reverse and by ``max_yaw_rate`` over that curvature;
+    every leg ends at a standstill at its exact end pose. A turn leg uses
+    :func:`rotation_profile`.
+    """
+    lim = robot.limits
+    poses = [np.asarray(start, dtype=float)]
+    for cmd in cmds:
+        poses.append(robot.step_array(poses[-1], cmd, dt))
+    q = np.asarray(poses)
+    sign = np.sign(cmds[:, 0])
+    targets: list[np.ndarray] = []
+    k = 0
+    while k < len(cmds):
+        e = k
+        while e + 1 < len(cmds) and sign[e + 1] == sign[k]:
+            e += 1
+        a, b = q[k], q[e + 1]
+        if sign[k] == 0:
+            rates = rotation_profile(b[2] - a[2], lim.max_yaw_rate, lim.max_delta_yaw_rate, dt)
+            yaw = a[2] + np.cumsum(rates) * dt
+            targets.extend(np.array([a[0], a[1], y]) for y in yaw)
+            if rates:
+                targets[-1] = b.copy()
+        else:
+            leg = q[k:e + 2]
+            step = np.hypot(*np.diff(leg[:, :2], axis=0).T)
+            s = np.concatenate([[0.0], np.cumsum(step)])
+            bend = np.abs(np.diff(leg[:, 2])) / np.maximum(step, 1e-12)
+            sharpest = float(bend.max())
+            # the whole leg at the speed its sharpest bend allows: on a bend of curvature c
+            # a yaw rate w needs speed w / c, and a speed change dv changes the yaw rate by c dv
+            cap = min(speed, lim.max_speed if sign[k] > 0 else -lim.min_speed,
+                      lim.max_yaw_rate / max(sharpest, 1e-12))
+            ramp = min(lim.max_accel, lim.max_delta_yaw_rate / max(sharpest, 1e-12)) * dt
+            pos, v = 0.0, 0.0
+            while s[-1] - pos > 1e-9 and len(targets) < 1_000_000:
+                left = s[-1] - pos
+                v = max(min(cap, v + ramp, _brake_speed(left, ramp, dt), left / dt), 1e-6)
+                pos = min(pos + v * dt, s[-1])
+                targets.append(np.array([np.interp(pos, s, leg[:, c]) for c in range(3)]))
+            targets[-1] = b.copy()
+        k = e + 1
+    return np.asarray(targets, dtype=float).reshape(-1, 3)
+
+
+def _brake_speed(left: float, ramp: float, dt: float) -> float:
+    """The fastest speed v from which steps of v, v - ramp, v - 2 ramp, ... (each held dt
+    s) cover no more than ``left`` m before stopping.
+
+    With n = floor(v / ramp) further steps they cover dt ((n + 1) v - ramp n (n + 1) / 2).
+
+    Examples
+    --------
+    >>> round(_brake_speed(0.06, 0.1, 0.1), 12)  # 0.3, 0.2, 0.1: 0.06 m
+    0.3
+    """
+    guess = int(0.5 * (math.sqrt(1.0 + 8.0 * left / (ramp * dt)) - 1.0))
+    best = 0.0
+    for n in range(max(guess - 1, 0), guess + 2):
+        v = (left / dt + ramp * n * (n + 1) / 2.0) / (n + 1)
+        if n * ramp <= v + 1e-15:
+            best = max(best, min(v, (n + 1) * ramp))
+    return best
+
+
+@dataclass(frozen=True)
+class Retrace:
+    """Drive back along the robot's own track (forwards where it had reversed) for
+    ``distance`` m, or until it could turn round in place, then brake and hand back.
+
+    A rectangle that drove into a wedge between two walls, or crept up to a wall at an
+    angle, can neither turn in place nor back straight out: every turn swings a corner into
+    a wall, and its last moves were turns. The way it came in was clear, so the way back is:
+    :func:`reverse_commands` gives the exact reverse of its motion, :func:`retrace_targets`
+    re-times it at up to ``speed`` m/s within the limits, and each step is aimed at the next
+    of those poses (so small slips from the acceleration limits do not add up) and checked
+    like every override. Skipped by robots that cannot reverse and by robots that can turn
+    round where they stand (``rotate`` is the behaviour for them).
+    """
+
+    distance: float = 1.5
+    speed: float = 0.3
+    name: str = "retrace"
+
+    @classmethod
+    def from_scenario(cls, scenario: Any) -> Retrace:
+        """The behaviour with its defaults (the scenario sets nothing for it)."""
+        return cls()
+
+    def start(self, ctx: RecoveryContext) -> Override | None:
+        """Replay the track back from the current pose; None when the robot cannot reverse,
+        can turn round here, or has hardly moved."""
+        lim = ctx.robot.limits
+        if lim.min_speed >= 0 or ctx.can_spin():
+            return None
+        poses, twists = ctx.driven()
+        if len(poses) < 2 or np.hypot(*np.diff(poses[:, :2], axis=0).T).sum() < 0.05:
+            return None
+        cmds = reverse_commands(twists, self.distance, ctx.dt)
+        if len(cmds) == 0:
+            return None
+        targets = retrace_targets(ctx.pose.as_array(), cmds, ctx.robot, ctx.dt, self.speed)
+        if len(targets) == 0:
+            return None
+        left: dict[str, Any] = {"k": 0, "free": False}
+
+        def steer(c: RecoveryContext) -> Twist | None:
+            k = left["k"]
+            if k < len(targets) and not left["free"] and c.can_spin():
+                left["free"] = True  # out far enough to turn round: brake and hand back
+            if left["free"] or k >= len(targets):  # brake, then hand back standing
+                moving = abs(c.twist.v) > 1e-9 or abs(c.twist.omega) > 1e-9
+                return Twist(0.0, 0.0) if moving else None
+            left["k"] = k + 1
+            return _aim(c.pose, targets[k], c.dt, lim)
+
+        twist = _aim(ctx.pose, targets[0], ctx.dt, lim)
+        return Override(self.name, twist, ctx.t + (len(targets) + 2) * ctx.dt, steer=steer)
+
+
+def _aim(pose: Pose, target: np.ndarray, dt: float, lim: Any) -> Twist:
+    """The one-step command (within the speed limits) from ``pose`` to ``target`` (x, y,
+    yaw): the turn to its heading, then the move along that heading."""
+    w = (float(target[2]) - pose.yaw) / dt
+    c, s = math.cos(float(target[2])), math.sin(float(target[2]))
+    v = ((float(target[0]) - pose.x) * c + (float(target[1]) - pose.y) * s) / dt
+    return Twist(float(np.clip(v, lim.min_speed, lim.max_speed)),
+                 float(np.clip(w, -lim.max_yaw_rate, lim.max_yaw_rate)))
 
 
 @dataclass(frozen=True)
