@@ -26,23 +26,28 @@ LIMITS = KinematicLimits(max_speed=1.0, min_speed=-0.5, max_yaw_rate=0.7, max_ac
 BOX = RobotModel(limits=LIMITS, shape="rectangle", length=0.6, width=0.4)
 
 
-def _drive(seed: int = 3, steps: int = 120) -> tuple[np.ndarray, np.ndarray]:
-    """A recorded drive within the limits: arcs forward, a stop, turns in place (one way and
-    back), a reverse, and steps standing still; (poses (N+1, 3), twists (N+1, 2))."""
+def _drive(seed: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """A recorded drive within the limits: arcs forward, braking to a stop, turns in place
+    one way and back, a reverse, and steps standing still; (poses (N+1, 3), twists (N+1, 2))."""
     rng = np.random.default_rng(seed)
+    plan = ([(0.6, None)] * 40 + [(0.0, 0.0)] * 32 + [(0.0, 0.5)] * 12 + [(0.0, -0.4)] * 20
+            + [(0.0, 0.0)] * 3 + [(-0.3, None)] * 25 + [(0.0, 0.0)] * 25)
     v, w, poses, twists = 0.0, 0.0, [np.array([1.0, 2.0, 0.3])], [(0.0, 0.0)]
-    for k in range(steps):
-        phase = k // 30
-        target_v = (0.6, 0.0, -0.3, 0.0)[phase % 4]
-        target_w = rng.uniform(-0.7, 0.7) if phase != 3 else 0.0
-        if phase == 1 and v == 0.0:
-            target_w = 0.5 if k % 30 < 15 else -0.4  # turns in place, there and back
+    for target_v, target_w in plan:
+        if target_w is None:
+            target_w = rng.uniform(-0.7, 0.7)
         v = float(np.clip(target_v, v - LIMITS.max_accel * DT, v + LIMITS.max_accel * DT))
         dw = LIMITS.max_delta_yaw_rate * DT
         w = float(np.clip(target_w, w - dw, w + dw))
         poses.append(BOX.step_array(poses[-1], np.array([v, w]), DT))
         twists.append((v, w))
     return np.asarray(poses), np.asarray(twists)
+
+
+def test_the_recorded_drive_has_turns_in_place_reverses_and_standstills() -> None:
+    _, tw = _drive()
+    assert ((tw[:, 0] == 0.0) & (np.abs(tw[:, 1]) > 0.1)).sum() >= 20  # turns in place
+    assert (tw[:, 0] < 0).sum() >= 20 and ((tw[:, 0] == 0.0) & (tw[:, 1] == 0.0)).sum() >= 10
 
 
 def _replay(start: np.ndarray, cmds: np.ndarray) -> np.ndarray:
