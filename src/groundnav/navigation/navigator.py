@@ -101,6 +101,7 @@ from groundnav.navigation.tracking import Tracker
 from groundnav.planning import GlobalPlanner
 from groundnav.planning.factories import PreferClearance
 from groundnav.planning.path import Path
+from groundnav.robot import RobotModel
 from groundnav.scenarios.scenario import Scenario
 from groundnav.sim.scan import DEFAULT_BEAMS, ScanGeometry, cast_scan
 from groundnav.sim.trace import Outcome, Trace, TraceRecorder
@@ -1064,12 +1065,10 @@ class _Run:
         the robot makes progress again; whether it started."""
         if kind not in HEMMED_BY or self.retraced or not self.nav.recovery:
             return False
-        if self.can_spin() or self._turn_clear(HEMMED_TURN) or self._turn_clear(-HEMMED_TURN):
-            return False  # it can turn in place: the ladder's rotate gets it out
         behaviour = self._ladder_behaviour("retrace")
-        if behaviour is None:
-            return False
-        override = behaviour.start(self)
+        if behaviour is None or self._turn_clear(HEMMED_TURN) or self._turn_clear(-HEMMED_TURN):
+            return False  # no retrace in the ladder, or it can turn: the ladder's rotate helps
+        override = behaviour.start(self)  # None where it could turn round (can_spin)
         if override is None:
             return False
         self.retraced = True
@@ -1084,13 +1083,18 @@ class _Run:
         steps = max(2, math.ceil(abs(angle) / 0.01) + 1)
         poses = np.repeat(self.pose.as_array()[None, :], steps, axis=0)
         poses[:, 2] += np.linspace(0.0, angle, steps)
-        here = self.local_obs.clearance(poses, self.robot)
-        return bool(float(np.min(here)) > self.parts.safety_margin)
+        return self._known_clearance(poses) > self.parts.safety_margin
 
     def _pinned(self) -> bool:
         """Whether the robot stands within :data:`PINNED_CLEARANCE` of an obstacle it knows."""
-        here = self.local_obs.clearance(self.pose.as_array()[None, :], self.robot)
-        return bool(float(np.min(here)) < PINNED_CLEARANCE)
+        return self._known_clearance() < PINNED_CLEARANCE
+
+    def _known_clearance(self, poses: np.ndarray | None = None,
+                         robot: RobotModel | None = None) -> float:
+        """The least footprint clearance (m) of ``poses`` (default: the robot's pose) from
+        the obstacles the robot knows, for ``robot`` (default: its own footprint)."""
+        poses = self.pose.as_array()[None, :] if poses is None else poses
+        return float(np.min(self.local_obs.clearance(poses, robot or self.robot)))
 
     def _break_orbit(self, tn: float) -> None:
         """The robot looped round without nearing its sub-goal: turn to face it (outside the
@@ -1147,8 +1151,8 @@ class _Run:
         """Whether the disc the footprint sweeps turning in place keeps more than
         :data:`PINNED_CLEARANCE` from every obstacle the robot knows."""
         disc = replace(self.robot, shape="circle", radius=self.robot.footprint_radius)
-        here = self.local_obs.clearance(self.pose.as_array()[None, :], disc)
-        return bool(float(np.min(here)) > max(PINNED_CLEARANCE, self.parts.safety_margin))
+        return self._known_clearance(robot=disc) > max(PINNED_CLEARANCE,
+                                                       self.parts.safety_margin)
 
     def driven(self) -> tuple[np.ndarray, np.ndarray]:
         return (np.asarray(self.rec.poses, dtype=float).reshape(-1, 3),
