@@ -272,3 +272,13 @@ def test_a_rectangle_hemmed_in_a_wedge_retraces_until_it_can_turn_round() -> Non
     assert np.abs(xs[:, 1]).max() < 1e-9 and (xs[:, 2] <= 1e-12).all()
     assert abs(xs[-1, 2]) < 1e-9
     assert 1.6 < xs[-1, 0] < 1.80 < x_in
+
+
+def test_retrace_targets_skip_a_leg_too_short_to_drive() -> None:
+    # a translation of 1e-12 m before and between turns: no step for it, and every turn
+    # still ends exactly at its own end pose
+    cmds = np.array([[1e-11, 0.0], [0.0, 0.3], [1e-11, 0.0], [0.0, -0.3]])
+    exact = _replay(np.zeros(3), cmds)
+    targets = retrace_targets(np.zeros(3), cmds, BOX, DT, speed=0.3)
+    assert any(np.array_equal(t, exact[2]) for t in targets)
+    np.testing.assert_array_equal(targets[-1], exact[-1])

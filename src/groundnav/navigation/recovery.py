@@ -775,12 +775,11 @@ def retrace_targets(start: np.ndarray, cmds: np.ndarray, robot: RobotModel, dt: 
         while e + 1 < len(cmds) and sign[e + 1] == sign[k]:
             e += 1
         a, b = q[k], q[e + 1]
+        first = len(targets)
         if sign[k] == 0:
             rates = rotation_profile(b[2] - a[2], lim.max_yaw_rate, lim.max_delta_yaw_rate, dt)
             yaw = a[2] + np.cumsum(rates) * dt
             targets.extend(np.array([a[0], a[1], y]) for y in yaw)
-            if rates:
-                targets[-1] = b.copy()
         else:
             leg = q[k:e + 2]
             step = np.hypot(*np.diff(leg[:, :2], axis=0).T)
@@ -798,6 +797,7 @@ def retrace_targets(start: np.ndarray, cmds: np.ndarray, robot: RobotModel, dt: 
                 v = max(min(cap, v + ramp, _brake_speed(left, ramp, dt), left / dt), 1e-6)
                 pos = min(pos + v * dt, s[-1])
                 targets.append(np.array([np.interp(pos, s, leg[:, c]) for c in range(3)]))
+        if len(targets) > first:  # each leg ends exactly at its end pose
             targets[-1] = b.copy()
         k = e + 1
     return np.asarray(targets, dtype=float).reshape(-1, 3)
