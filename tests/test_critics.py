@@ -191,8 +191,9 @@ def test_ros_path_goal_and_forward_point_costs():
     # forward points 0.5 m ahead: (2.5, 1) and (3, 0.5)
     np.testing.assert_allclose(scored(AlignmentCritic(forward_point_distance=0.5), trajs,
                                       context), [1.0, 0.5])
+    # ROS's nose goal: the goal moved 0.5 m on along robot (0, 0) -> goal, to (4.5, 0)
     np.testing.assert_allclose(scored(GoalFrontCritic(forward_point_distance=0.5), trajs,
-                                      context), [math.hypot(1.5, 1), math.hypot(1, 0.5)])
+                                      context), [math.hypot(2, 1), math.hypot(1.5, 0.5)])
     # without a path the reference is the straight line robot (0, 0) -> goal (4, 0)
     no_path = ctx(np.zeros((2, 2)), goal=(4.0, 0.0))
     np.testing.assert_allclose(scored(PathDistanceCritic(), trajs, no_path), [1.0, 0.0])
@@ -296,8 +297,25 @@ def test_local_goal_is_the_path_point_at_the_lookahead_or_the_path_end():
     trajs = np.array([[[2.0, 0.0, 0.0], [4.0, 0.0, 0.0]]])
     assert scored(GoalDistanceCritic(lookahead=3.0), trajs, c)[0] == 0.0
     assert scored(GoalDistanceCritic(), trajs, c)[0] == 2.5
+    # the nose goal: (4, 0) moved 0.5 m on along (0.9, 0.1) -> (4, 0); the nose is at (4.5, 0)
     front = GoalFrontCritic(forward_point_distance=0.5, lookahead=3.0)
-    assert scored(front, trajs, c)[0] == pytest.approx(0.5)
+    ux, uy = 3.1 / math.hypot(3.1, 0.1), -0.1 / math.hypot(3.1, 0.1)
+    assert scored(front, trajs, c)[0] == pytest.approx(math.hypot(0.5 - 0.5 * ux, 0.5 * uy))
+
+
+def test_goal_front_draws_the_centre_onto_the_goal_not_short_of_it():
+    # straight approach along x to the goal (2, 0): endpoints at x = 1.0 ... 2.6, facing +x;
+    # the nose (0.325 m ahead) is nearest the nose goal when the centre ends on the goal
+    ends = np.linspace(1.0, 2.6, 17)
+    trajs = np.array([[[0.0, 0.0, 0.0], [x, 0.0, 0.0]] for x in ends])
+    cost = scored(GoalFrontCritic(), trajs, ctx(np.zeros((17, 2)), goal=(2.0, 0.0)))
+    assert ends[int(np.argmin(cost))] == pytest.approx(2.0)
+    np.testing.assert_allclose(cost, np.abs(ends - 2.0), atol=1e-12)
+    # a robot standing on the goal: nothing to move the nose goal along, it is the goal
+    on = CriticContext(np.array([2.0, 0.0, 0.0]), np.array([2.0, 0.0]), np.zeros((1, 2)),
+                       np.ones(1))
+    assert scored(GoalFrontCritic(), np.array([[[2.0, 0.0, 0.0]] * 2]), on)[0] == \
+        pytest.approx(0.325)
 
 
 def test_fox_velocity_prefers_the_target_speed_when_given():

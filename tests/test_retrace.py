@@ -206,14 +206,15 @@ def test_retrace_is_a_registered_behaviour_a_scenario_can_name() -> None:
 
 
 @pytest.mark.slow
-def test_soak_rectangle_hemmed_in_by_a_wall_retraces_and_reaches_the_goal(soak) -> None:
-    # 1756: a rectangle with DWA alone (ros critics) crept up to a wall at an angle; it
-    # could not turn either way, nor take the planned path's way out, and times out with the
-    # default ladder although the soak's independent check finds a path with 0.2 m spare;
-    # with retrace in its ladder it backs out at once and reaches the goal
+def test_soak_rectangle_pinned_at_a_wall_retraces_and_reaches_the_goal(soak) -> None:
+    # 9961: a rectangle (fox1997, Dijkstra's path) stops against a wall it cannot turn at;
+    # it times out with the default ladder although the soak's independent check finds a
+    # path with 0.2 m spare; with retrace after back_up it backs out along its track and
+    # reaches the goal. (The first pin, 1756, reaches with the default ladder since the ros
+    # goal-front critic draws the centre onto the goal: it no longer creeps into the wall.)
     from groundnav.registry import DEFAULT_RECOVERIES
 
-    data, truth, fp = soak.make_episode(0, 1756)
+    data, truth, fp = soak.make_episode(0, 9961)
     outcomes = {}
     for ladder in (list(DEFAULT_RECOVERIES), [*DEFAULT_RECOVERIES[:-1], "retrace", "skip_subgoal"]):
         data["navigation"]["recovery_behaviours"] = ladder
@@ -223,7 +224,8 @@ def test_soak_rectangle_hemmed_in_by_a_wall_retraces_and_reaches_the_goal(soak) 
         outcomes["retrace" in ladder] = trace
     assert outcomes[False].outcome.value == "timeout"
     assert outcomes[True].outcome.value == "reached", outcomes[True].reason
-    assert any("hemmed in" in e.message for e in outcomes[True].events)
+    assert any(e.kind == "recovery" and e.message.startswith("retrace")
+               for e in outcomes[True].events)
 
 def _wedge_run():
     """A 0.8 x 0.4 rectangle driven (by the caller's commands) straight into a wedge whose

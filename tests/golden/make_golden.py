@@ -4,6 +4,11 @@ Run from the repository root (it needs ``../shared/data/barn`` for the BARN case
 
     python tests/golden/make_golden.py
 
+or, to re-record only the stored cases whose names contain a word (their stored scenarios
+replayed on the current code, every other case kept as it is):
+
+    python tests/golden/make_golden.py --rerecord ros --rerecord barn
+
 Each case stores the validated scenario (as JSON, so the replay does not depend on where the
 scenario builders live) and the run's outcome, poses, twists and counters. Re-record only on a
 deliberate behaviour change, and say so in the commit message.
@@ -69,7 +74,28 @@ def record(scenario: dict) -> dict[str, np.ndarray]:
     }
 
 
+def rerecord(words: list[str]) -> None:
+    """Re-run the stored cases whose names contain one of ``words``; keep the others."""
+    stored = json.loads((HERE / "scenarios.json").read_text())
+    with np.load(HERE / "traces.npz") as z:
+        arrays = {k: z[k] for k in z.files}
+    for name, scenario in stored.items():
+        if any(w in name for w in words):
+            rec = record(scenario)
+            for key, value in rec.items():
+                arrays[f"{name}/{key}"] = value
+            print(f"{name}: {rec['outcome']} after {len(rec['poses']) - 1} steps",
+                  file=sys.stderr)
+    np.savez_compressed(HERE / "traces.npz", **arrays)
+
+
 def main() -> None:
+    args = sys.argv[1:]
+    if args:
+        if len(args) % 2 or any(a != "--rerecord" for a in args[::2]):
+            sys.exit("usage: make_golden.py [--rerecord WORD]...")
+        rerecord(args[1::2])
+        return
     all_cases = cases()
     arrays: dict[str, np.ndarray] = {}
     for name, scenario in all_cases.items():

@@ -647,9 +647,16 @@ class AlignmentCritic(BaseCritic):
 
 @dataclass
 class GoalFrontCritic(BaseCritic):
-    """ROS goal-front cost: goal distance (m) of the point ``forward_point_distance`` ahead of
-    the endpoint (to the local goal ``lookahead`` m along the path, as
-    :class:`GoalDistanceCritic`).
+    """ROS goal-front cost: distance (m) from the point ``forward_point_distance`` ahead of
+    the endpoint to the "nose goal": the local goal (``lookahead`` m along the path, as
+    :class:`GoalDistanceCritic`) moved ``forward_point_distance`` further on, away from the
+    robot.
+
+    ROS's DWAPlanner::updatePlanAndLocalCosts shifts the last pose of the goal-front critic's
+    plan that far along the direction robot -> plan end, so the nose is drawn to where it is
+    when the centre stands on the goal. Measured to the goal itself, the nose would pull the
+    centre to stop ``forward_point_distance`` short of it, and the robot would creep the last
+    of its way at (distance left less that) / predict_time m/s.
 
     Parameters
     ----------
@@ -670,7 +677,15 @@ class GoalFrontCritic(BaseCritic):
 
     def score(self, trajectories: np.ndarray) -> np.ndarray:
         fp = _forward_points(trajectories, self.forward_point_distance)
-        return np.hypot(*(fp - local_goal(self.context, self.lookahead)).T)
+        return np.hypot(*(fp - self.nose_goal()).T)
+
+    def nose_goal(self) -> np.ndarray:
+        """The local goal moved ``forward_point_distance`` m on along robot -> local goal
+        (not moved when the robot stands on it)."""
+        goal = np.asarray(local_goal(self.context, self.lookahead), dtype=float)
+        away = goal - self.context.pose[:2]
+        d = float(np.hypot(*away))
+        return goal if d == 0.0 else goal + self.forward_point_distance * away / d
 
 
 @dataclass
