@@ -207,11 +207,12 @@ def test_retrace_is_a_registered_behaviour_a_scenario_can_name() -> None:
 
 @pytest.mark.slow
 def test_soak_rectangle_pinned_at_a_wall_retraces_and_reaches_the_goal(soak) -> None:
-    # 9961: a rectangle (fox1997, Dijkstra's path) stops against a wall it cannot turn at;
-    # it times out with the default ladder although the soak's independent check finds a
-    # path with 0.2 m spare; with retrace after back_up it backs out along its track and
-    # reaches the goal. (The first pin, 1756, reaches with the default ladder since the ros
-    # goal-front critic draws the centre onto the goal: it no longer creeps into the wall.)
+    # 9961: a rectangle (fox1997 until it falls back to ros; Dijkstra's path) stops against
+    # a wall it cannot turn at; it times out with the default ladder although the soak's
+    # independent check finds a path with 0.2 m spare; with retrace after back_up it backs
+    # out along its track and reaches the goal, with under 1 s of its 60.7 s to spare. (The
+    # first pin, 1756, reaches with the default ladder since the ros goal-front critic draws
+    # the centre onto the goal: it no longer creeps into the wall.)
     from groundnav.registry import DEFAULT_RECOVERIES
 
     data, truth, fp = soak.make_episode(0, 9961)
