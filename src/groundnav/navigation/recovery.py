@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any, Protocol
+from typing import Any, Protocol, Self
 
 import numpy as np
 
@@ -468,16 +468,21 @@ def override_command(
     return limited(twist, Twist(0.0, 0.0)), None
 
 
+class AtDefaults:
+    """Mixin of the built-in recovery behaviours: the registry builds each one with
+    :meth:`from_scenario`, which gives it its defaults (no scenario key sets them)."""
+
+    @classmethod
+    def from_scenario(cls, scenario: Any) -> Self:
+        """The behaviour with its defaults (the scenario sets nothing for it)."""
+        return cls()
+
+
 @dataclass(frozen=True)
-class Replan:
+class Replan(AtDefaults):
     """Plan the global path again from where the robot is (move_base's first resort)."""
 
     name: str = "replan"
-
-    @classmethod
-    def from_scenario(cls, scenario: Any) -> Replan:
-        """The behaviour with its defaults (the scenario sets nothing for it)."""
-        return cls()
 
     def start(self, ctx: RecoveryContext) -> Override | None:
         """Ask ``ctx`` to replan; acts at once, so returns None."""
@@ -486,17 +491,12 @@ class Replan:
 
 
 @dataclass(frozen=True)
-class Rotate:
+class Rotate(AtDefaults):
     """Turn in place at the maximum yaw rate for ``duration`` s, towards the sub-goal's side
     (Nav2's Spin); the other way round when that side is blocked."""
 
     duration: float = 3.0
     name: str = "rotate"
-
-    @classmethod
-    def from_scenario(cls, scenario: Any) -> Rotate:
-        """The behaviour with its defaults (the scenario sets nothing for it)."""
-        return cls()
 
     def start(self, ctx: RecoveryContext) -> Override | None:
         """A reversible in-place turn at ``max_yaw_rate`` (rad/s) until ``ctx.t + duration``."""
@@ -508,7 +508,7 @@ class Rotate:
 
 
 @dataclass(frozen=True)
-class FaceSubgoal:
+class FaceSubgoal(AtDefaults):
     """Turn in place until the robot faces its sub-goal (the rotate-to-heading of Regulated
     Pure Pursuit, as a recovery): breaks an orbit, since the controller then starts slow and
     pointed at the sub-goal. The turn is checked like every override (stopped when it would
@@ -518,11 +518,6 @@ class FaceSubgoal:
     name: str = "face_subgoal"
     #: Bearing (rad) within which the robot faces its sub-goal.
     facing: float = 0.1
-
-    @classmethod
-    def from_scenario(cls, scenario: Any) -> FaceSubgoal:
-        """The behaviour with its defaults (the scenario sets nothing for it)."""
-        return cls()
 
     def steer(self, ctx: RecoveryContext) -> Twist | None:
         """The twist towards the sub-goal from where the robot is now, or None when it faces
@@ -568,7 +563,7 @@ class FaceSubgoal:
 
 
 @dataclass(frozen=True)
-class FollowPath:
+class FollowPath(AtDefaults):
     """Drive along the global path with a pure-pursuit tracker for ``distance`` m, slowly,
     every step checked like every override.
 
@@ -598,11 +593,6 @@ class FollowPath:
     clearance: float = 0.15
     halvings: int = 2
     name: str = "follow_path"
-
-    @classmethod
-    def from_scenario(cls, scenario: Any) -> FollowPath:
-        """The behaviour with its defaults (the scenario sets nothing for it)."""
-        return cls()
 
     def applies(self, ctx: RecoveryContext) -> bool:
         """Only with a global path to follow, by a controller that does not follow it."""
@@ -658,18 +648,13 @@ class FollowPath:
 
 
 @dataclass(frozen=True)
-class BackUp:
+class BackUp(AtDefaults):
     """Reverse straight at ``speed`` m/s (capped by min_speed) for ``duration`` s (Nav2's
     BackUp); skipped by robots that cannot reverse."""
 
     duration: float = 1.5
     speed: float = 0.3
     name: str = "back_up"
-
-    @classmethod
-    def from_scenario(cls, scenario: Any) -> BackUp:
-        """The behaviour with its defaults (the scenario sets nothing for it)."""
-        return cls()
 
     def start(self, ctx: RecoveryContext) -> Override | None:
         """A straight reverse until ``ctx.t + duration``, or None when min_speed >= 0."""
@@ -824,7 +809,7 @@ def _brake_speed(left: float, ramp: float, dt: float) -> float:
 
 
 @dataclass(frozen=True)
-class Retrace:
+class Retrace(AtDefaults):
     """Drive back along the robot's own track (forwards where it had reversed) for
     ``distance`` m, or until it could turn round in place, then brake and hand back.
 
@@ -841,11 +826,6 @@ class Retrace:
     distance: float = 1.5
     speed: float = 0.3
     name: str = "retrace"
-
-    @classmethod
-    def from_scenario(cls, scenario: Any) -> Retrace:
-        """The behaviour with its defaults (the scenario sets nothing for it)."""
-        return cls()
 
     def start(self, ctx: RecoveryContext) -> Override | None:
         """Replay the track back from the current pose; None when the robot cannot reverse,
@@ -889,17 +869,12 @@ def _aim(pose: Pose, target: np.ndarray, dt: float, lim: Any) -> Twist:
 
 
 @dataclass(frozen=True)
-class Wait:
+class Wait(AtDefaults):
     """Stand still for ``duration`` s (Nav2's Wait): lets the world change, e.g. a crossing
     obstacle pass."""
 
     duration: float = 2.0
     name: str = "wait"
-
-    @classmethod
-    def from_scenario(cls, scenario: Any) -> Wait:
-        """The behaviour with its defaults (the scenario sets nothing for it)."""
-        return cls()
 
     def start(self, ctx: RecoveryContext) -> Override | None:
         """A zero twist until ``ctx.t + duration``."""
@@ -907,15 +882,10 @@ class Wait:
 
 
 @dataclass(frozen=True)
-class SkipSubgoal:
+class SkipSubgoal(AtDefaults):
     """Give up the current sub-goal and aim at the next one."""
 
     name: str = "skip_subgoal"
-
-    @classmethod
-    def from_scenario(cls, scenario: Any) -> SkipSubgoal:
-        """The behaviour with its defaults (the scenario sets nothing for it)."""
-        return cls()
 
     def start(self, ctx: RecoveryContext) -> Override | None:
         """Ask ``ctx`` to skip the current sub-goal; acts at once, so returns None."""
@@ -924,17 +894,12 @@ class SkipSubgoal:
 
 
 @dataclass(frozen=True)
-class ClearSensed:
+class ClearSensed(AtDefaults):
     """Forget the sensed obstacles the sensor does not see right now (Nav2's ClearCostmap
     around the robot): stale marks stop blocking the planners; what is really there is sensed
     again."""
 
     name: str = "clear"
-
-    @classmethod
-    def from_scenario(cls, scenario: Any) -> ClearSensed:
-        """The behaviour with its defaults (the scenario sets nothing for it)."""
-        return cls()
 
     def start(self, ctx: RecoveryContext) -> Override | None:
         """Ask ``ctx`` to forget unseen sensed obstacles; acts at once, so returns None."""
@@ -943,7 +908,7 @@ class ClearSensed:
 
 
 @dataclass(frozen=True)
-class PlanOnSensed:
+class PlanOnSensed(AtDefaults):
     """For a run with no global planner: plan an A* path on what the robot knows and has
     sensed, and steer along it by sub-goals from then on.
 
@@ -955,11 +920,6 @@ class PlanOnSensed:
     """
 
     name: str = "plan_on_sensed"
-
-    @classmethod
-    def from_scenario(cls, scenario: Any) -> PlanOnSensed:
-        """The behaviour with its defaults (the scenario sets nothing for it)."""
-        return cls()
 
     def applies(self, ctx: RecoveryContext) -> bool:
         """Only while the run has no global path to follow."""
