@@ -74,6 +74,14 @@ def record(scenario: dict) -> dict[str, np.ndarray]:
     }
 
 
+def store(arrays: dict[str, np.ndarray], name: str, scenario: dict) -> None:
+    """Record case ``name`` into ``arrays`` (keys ``name/...``) and say how it ended."""
+    rec = record(scenario)
+    for key, value in rec.items():
+        arrays[f"{name}/{key}"] = value
+    print(f"{name}: {rec['outcome']} after {len(rec['poses']) - 1} steps", file=sys.stderr)
+
+
 def rerecord(words: list[str]) -> None:
     """Re-run the stored cases whose names contain one of ``words``; keep the others."""
     stored = json.loads((HERE / "scenarios.json").read_text())
@@ -81,11 +89,7 @@ def rerecord(words: list[str]) -> None:
         arrays = {k: z[k] for k in z.files}
     for name, scenario in stored.items():
         if any(w in name for w in words):
-            rec = record(scenario)
-            for key, value in rec.items():
-                arrays[f"{name}/{key}"] = value
-            print(f"{name}: {rec['outcome']} after {len(rec['poses']) - 1} steps",
-                  file=sys.stderr)
+            store(arrays, name, scenario)
     np.savez_compressed(HERE / "traces.npz", **arrays)
 
 
@@ -99,10 +103,7 @@ def main() -> None:
     all_cases = cases()
     arrays: dict[str, np.ndarray] = {}
     for name, scenario in all_cases.items():
-        rec = record(scenario)
-        for key, value in rec.items():
-            arrays[f"{name}/{key}"] = value
-        print(f"{name}: {rec['outcome']} after {len(rec['poses']) - 1} steps", file=sys.stderr)
+        store(arrays, name, scenario)
     (HERE / "scenarios.json").write_text(json.dumps(all_cases, indent=1, sort_keys=True) + "\n")
     np.savez_compressed(HERE / "traces.npz", **arrays)
 
