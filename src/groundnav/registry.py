@@ -194,6 +194,7 @@ RECOVERIES = Registry(
         "clear": "groundnav.navigation.recovery:ClearSensed.from_scenario",
         "face_subgoal": "groundnav.navigation.recovery:FaceSubgoal.from_scenario",
         "follow_path": "groundnav.navigation.recovery:FollowPath.from_scenario",
+        "get_clear": "groundnav.navigation.recovery:GetClear.from_scenario",
         "plan_on_sensed": "groundnav.navigation.recovery:PlanOnSensed.from_scenario",
         "replan": "groundnav.navigation.recovery:Replan.from_scenario",
         "retrace": "groundnav.navigation.recovery:Retrace.from_scenario",

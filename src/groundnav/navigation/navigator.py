@@ -80,6 +80,7 @@ from groundnav.navigation.recovery import (
     CirclingDetector,
     DetourMeter,
     FaceSubgoal,
+    GetClear,
     OscillationDetector,
     Override,
     ProgressChecker,
@@ -119,6 +120,9 @@ PINNED_CLEARANCE = 0.05
 HEMMED_BY = ("follow_path", "face_subgoal", "rotate")
 #: The turn in place (rad) either way a hemmed-in robot cannot make (:meth:`_Run._turn_clear`).
 HEMMED_TURN = math.pi / 4
+#: Overrides that drive the robot: a pinned robot gets clear before one of them goes on
+#: (:meth:`_Run._clear_first`).
+CLEAR_BEFORE = ("follow_path", "rotate", "back_up", "face_subgoal")
 #: Spacing (m) of the poses at which a recovery motion and its braking are checked; the bound
 #: between them (:func:`~groundnav.navigation.sweep.motion_bound`) is exact or costs at most
 #: half of it.
@@ -327,6 +331,7 @@ class _Run:
         self.standstill = StandstillDetector()
         self.pinned_early = False  # a pinned robot took early rungs since the last progress
         self.retraced = False  # retraced since the last progress (see _retrace_hemmed)
+        self.cleared = False  # got clear since the last progress (see _clear_first)
         self.circling = CirclingDetector(self.nav.stuck_distance)
         self.detour = DetourMeter(self.nav.stuck_distance, DETOUR_DRIVE)
         self.closest: tuple[float, float] | None = None  # (distance to goal, since) _closing
@@ -725,16 +730,13 @@ class _Run:
     # 4. command
     def command(self, sub: np.ndarray) -> tuple[Twist, Any]:
         """The recovery override's command if one is active, else the controller's."""
-        if self.override is not None and self.t >= self.override.until:
-            self.override = None
-        if self.override is not None and self.override.steer is not None:
-            aim = self.override.steer(self)
-            self.override = None if aim is None else replace(self.override, twist=aim)
+        self._clear_first()
+        self._current_override()
         if self.override is not None:
-            kind = self.override.kind
-            turning = self.override.faces_subgoal
+            active = self.override
+            kind, turning = active.kind, active.faces_subgoal
             cmd, self.override = override_command(
-                self.override, self.twist, self._limited,
+                active, self.twist, self._limited,
                 lambda c: self._can_stop_safely(c, c.omega if turning else 0.0))
             if self.override is None:
                 moving = cmd.v != 0.0 or cmd.omega != 0.0
@@ -743,10 +745,12 @@ class _Run:
                                f"{kind} stopped: it would hit a known obstacle"
                                + ("; braking to a stop" if brake else
                                   "; the controller takes over" if moving else ""))
-                if not moving and self._retrace_hemmed(kind):
+                if not moving and active.then is None and self._retrace_hemmed(kind):
                     return self.command(sub)
                 if brake:
-                    self.override = self._brake(cmd)
+                    self.override = replace(self._brake(cmd), then=active.then)
+                elif active.then is not None:
+                    self.override = active.then(self.t)
                 if not moving or brake:
                     return cmd, None
             else:
@@ -768,6 +772,38 @@ class _Run:
             self.rec.event(self.t, "dwa_stop", getattr(evaluation, "reason", "stopped"))
         self.stopping = stopped
         return cmd, evaluation
+
+    def _current_override(self) -> None:
+        """Bring ``self.override`` up to now: one that ran out of time or whose ``steer``
+        says it is done gives way to what it goes on with (``then``), if anything."""
+        while self.override is not None:
+            active = self.override
+            aim = None
+            if self.t < active.until:
+                aim = active.twist if active.steer is None else active.steer(self)
+            if aim is not None:
+                self.override = replace(active, twist=aim)
+                return
+            self.override = None if active.then is None else active.then(self.t)
+
+    def _clear_first(self) -> None:
+        """A robot pinned against what it knows (:meth:`_pinned`) whose override is about to
+        drive it (:data:`CLEAR_BEFORE`) first gets clear (:class:`GetClear`, once until it
+        makes progress again), then goes on with that override for the time it had left."""
+        active = self.override
+        if (active is None or active.kind not in CLEAR_BEFORE or self.cleared
+                or not self.nav.get_clear or not self._pinned()):
+            return
+        clearing = GetClear().start(self)
+        if clearing is None:
+            return
+        self.cleared = True
+        left = active.until - self.t
+        self.override = replace(clearing, then=lambda t: replace(active, until=t + left))
+        self.rec.recoveries += 1
+        self.rec.event(self.t, "recovery",
+                       f"get_clear (pinned {self._known_clearance():.3f} m from a known "
+                       f"obstacle before {active.kind})")
 
     def _stop_ahead(self, sub: np.ndarray) -> float:
         """Path length (m) from the intermediate sub-goal ``sub`` to the final goal, where the
@@ -904,6 +940,7 @@ class _Run:
             self.ladder.reset()
             self.pinned_early = False
             self.retraced = False
+            self.cleared = False
         standing = self.standstill.update(tn, cmd.v, cmd.omega)
         circling = self.circling.update(self.xy, self.pose.yaw, self.mgr.current(), self.goal,
                                         to_go, self.path)
@@ -1153,6 +1190,11 @@ class _Run:
         disc = replace(self.robot, shape="circle", radius=self.robot.footprint_radius)
         return self._known_clearance(robot=disc) > max(PINNED_CLEARANCE,
                                                        self.parts.safety_margin)
+
+    def clearance(self, poses: np.ndarray) -> np.ndarray:
+        """The footprint's clearance (M,) m at ``poses`` (M, 3) from what the robot knows."""
+        return np.asarray(self.local_obs.clearance(np.asarray(poses, dtype=float).reshape(-1, 3),
+                                                   self.robot), dtype=float)
 
     def driven(self) -> tuple[np.ndarray, np.ndarray]:
         return (np.asarray(self.rec.poses, dtype=float).reshape(-1, 3),

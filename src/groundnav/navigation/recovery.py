@@ -22,10 +22,16 @@ import numpy as np
 
 from groundnav.control.rpp import carrot_point
 from groundnav.geometry import Pose, Twist, wrap_angle
+from groundnav.navigation.sweep import ESCAPE_TOLERANCE
 from groundnav.registry import DEFAULT_RECOVERIES, RECOVERIES
 from groundnav.robot import RobotModel
 
 LADDER = DEFAULT_RECOVERIES
+#: :class:`GetClear` checks its turns every TURN_STEP rad and its moves every MOVE_STEP m,
+#: and its turn ends within FACING rad of the heading it turns to.
+TURN_STEP = 0.02
+MOVE_STEP = 0.01
+FACING = 0.03
 
 
 @dataclass
@@ -385,6 +391,10 @@ class RecoveryContext(Protocol):
         adopt it; whether one was adopted."""
         ...
 
+    def clearance(self, poses: np.ndarray) -> np.ndarray:
+        """The footprint's clearance (M,) m at ``poses`` (M, 3) from what the robot knows."""
+        ...
+
 
 @dataclass
 class Override:
@@ -392,7 +402,9 @@ class Override:
 
     ``reversible`` behaviours (turning in place) may drive the opposite twist when theirs would
     hit something. With ``steer`` the navigator asks ``steer(context)`` for the twist every
-    step (None: the behaviour is done). A ``faces_subgoal`` override (:class:`FaceSubgoal`:
+    step (None: the behaviour is done). ``then(t)`` gives the override to go on with once
+    this one ends at sim time ``t`` (it ran first, as :class:`GetClear` runs before the
+    recovery it makes room for). A ``faces_subgoal`` override (:class:`FaceSubgoal`:
     v = 0, it brakes while it turns) is checked braking at the yaw rate it commands, and when
     its turn is not safe it brakes along the robot's current turn instead (see
     :func:`override_command`).
@@ -404,6 +416,7 @@ class Override:
     reversible: bool = False
     faces_subgoal: bool = False
     steer: Callable[[Any], Twist | None] | None = None
+    then: Callable[[float], Override | None] | None = None
 
 
 def override_command(
@@ -866,6 +879,97 @@ def _aim(pose: Pose, target: np.ndarray, dt: float, lim: Any) -> Twist:
     v = ((float(target[0]) - pose.x) * c + (float(target[1]) - pose.y) * s) / dt
     return Twist(float(np.clip(v, lim.min_speed, lim.max_speed)),
                  float(np.clip(w, -lim.max_yaw_rate, lim.max_yaw_rate)))
+
+
+@dataclass(frozen=True)
+class GetClear(AtDefaults):
+    """Move a robot pinned against what it knows out of contact before a recovery drives it:
+    the short straight move, forwards or backwards after a clear turn in place, that most
+    increases its clearance.
+
+    A robot that braked against an obstacle, or crept up to one, stands within a few cm of it.
+    Every recovery that drives (``follow_path``, ``rotate``, ``back_up``, a turn to the
+    sub-goal) is checked never to come closer than that, so a path that leads round the
+    obstacle, an arc that swings the footprint towards it or a reverse into the obstacle
+    behind stops at its first step, and the ladder runs out where the robot stands. Moving
+    clear first gives those behaviours room. The move is searched, not guessed: for
+    ``headings`` headings round the robot reachable by a turn in place that never comes
+    closer to an obstacle than now (every turn, for a disc), a straight move of ``distance``
+    m forwards, and backwards where the robot can reverse, that never comes closer either;
+    the one whose end is clearest wins, clearance counted up to ``clearance`` m, and among
+    those that reach that much the one that moves most towards the sub-goal (then the smaller
+    turn, then forwards). None when no move gains 1 cm.
+    """
+
+    distance: float = 0.3
+    clearance: float = 0.15
+    speed: float = 0.2
+    headings: int = 16
+    name: str = "get_clear"
+
+    def plan(self, ctx: RecoveryContext) -> tuple[float, float] | None:
+        """(heading rad, direction +1 forwards or -1 backwards) of the move, or None."""
+        pose = ctx.pose.as_array()
+        here = float(ctx.clearance(pose[None, :])[0])
+        lim = ctx.robot.limits
+        turns = np.array([wrap_angle(2.0 * math.pi * k / self.headings)
+                          for k in range(self.headings)])
+        sweeps = [np.linspace(0.0, a, max(2, math.ceil(abs(a) / TURN_STEP) + 1)) for a in turns]
+        turned = np.repeat(pose[None, :], sum(len(s) for s in sweeps), axis=0)
+        turned[:, 2] += np.concatenate(sweeps)
+        clear = ctx.clearance(turned)
+        bounds = np.cumsum([0] + [len(s) for s in sweeps])
+        reachable = [clear[a:b].min() >= here - ESCAPE_TOLERANCE
+                     for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+        signs = (1.0, -1.0) if lim.min_speed < 0.0 else (1.0,)
+        along = np.linspace(0.0, self.distance, int(round(self.distance / MOVE_STEP)) + 1)
+        sub = np.asarray(ctx.subgoal(), dtype=float) - pose[:2]
+        towards = sub / max(float(np.hypot(*sub)), 1e-12)
+        best: tuple[tuple[float, float], float, float] | None = None
+        for turn, ok in zip(turns, reachable, strict=True):
+            if not ok:
+                continue
+            heading = pose[2] + turn
+            unit = np.array([math.cos(heading), math.sin(heading)])
+            for sign in signs:
+                moved = np.column_stack([pose[0] + sign * along * unit[0],
+                                         pose[1] + sign * along * unit[1],
+                                         np.full(len(along), heading)])
+                line = ctx.clearance(moved)
+                end = min(float(line[-1]), self.clearance)
+                if line.min() < here - ESCAPE_TOLERANCE or end <= here + 0.01:
+                    continue
+                score = (round(end, 4), float(sign * unit @ towards) - 0.1 * abs(turn)
+                         + (0.05 if sign > 0 else 0.0))
+                if best is None or score > best[0]:
+                    best = (score, float(heading), sign)
+        return None if best is None else (best[1], best[2])
+
+    def start(self, ctx: RecoveryContext) -> Override | None:
+        """Turn to the move's heading, then drive ``distance`` m along it at ``speed`` m/s
+        (capped by the speed limits) and hand back; None when :meth:`plan` finds no move."""
+        move = self.plan(ctx)
+        if move is None:
+            return None
+        heading, sign = move
+        lim = ctx.robot.limits
+        speed = min(self.speed, lim.max_speed if sign > 0 else -lim.min_speed)
+        began: list[tuple[float, float]] = []
+
+        def steer(c: RecoveryContext) -> Twist | None:
+            if not began:
+                bearing = float(wrap_angle(heading - c.pose.yaw))
+                if abs(bearing) > FACING:
+                    rate = min(lim.max_yaw_rate,
+                               math.sqrt(2.0 * lim.max_delta_yaw_rate * abs(bearing)))
+                    return Twist(0.0, math.copysign(rate, bearing))
+                began.append((c.pose.x, c.pose.y))
+            if math.hypot(c.pose.x - began[0][0], c.pose.y - began[0][1]) >= self.distance:
+                return None
+            return Twist(sign * speed, 0.0)
+
+        duration = math.pi / lim.max_yaw_rate + 2.0 * self.distance / speed + 3.0
+        return Override(self.name, Twist(0.0, 0.0), ctx.t + duration, steer=steer)
 
 
 @dataclass(frozen=True)

@@ -339,6 +339,8 @@ class NavigationSpec(BaseModel):
     ``global_planner.cost_weight > 0`` it also repairs the graded costs around them).
     ``lookahead_sight``: in lookahead mode, the target is the farthest path point within the
     lookahead that the robot sees in a straight line through the inflated map.
+    ``get_clear``: a robot pinned against an obstacle first moves clear before a recovery
+    drives it (``GetClear``; with ``recovery`` on).
     """
 
     model_config = _STRICT
@@ -359,6 +361,7 @@ class NavigationSpec(BaseModel):
     stuck_time: float = Field(10.0, gt=0, le=MAX_TIME, description="s, up to 86400")
     recovery: bool = True
     recovery_behaviours: tuple[str, ...] = DEFAULT_RECOVERIES
+    get_clear: bool = True
 
     @field_validator("recovery_behaviours")
     @classmethod
