@@ -889,10 +889,10 @@ class GetClear(AtDefaults):
 
     A robot that braked against an obstacle, or crept up to one, stands within a few cm of it.
     Every recovery that drives (``follow_path``, ``rotate``, ``back_up``, a turn to the
-    sub-goal) is checked never to come closer than that, so a path that leads round the
-    obstacle, an arc that swings the footprint towards it or a reverse into the obstacle
-    behind stops at its first step, and the ladder runs out where the robot stands. Moving
-    clear first gives those behaviours room. The move is searched, not guessed: for
+    sub-goal) is checked to keep clear of what the robot knows, braking included, so from
+    there a path that leads round the obstacle, an arc that swings the footprint towards it
+    or a reverse into the obstacle behind stops at its first steps, and the ladder runs out
+    where the robot stands. Moving clear first gives those behaviours room. The move is searched, not guessed: for
     ``headings`` headings round the robot reachable by a turn in place that never comes
     closer to an obstacle than now (every turn, for a disc), a straight move of ``distance``
     m forwards, and backwards where the robot can reverse, that never comes closer either;
