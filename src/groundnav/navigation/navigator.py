@@ -730,7 +730,6 @@ class _Run:
     # 4. command
     def command(self, sub: np.ndarray) -> tuple[Twist, Any]:
         """The recovery override's command if one is active, else the controller's."""
-        self._clear_first()
         self._current_override()
         if self.override is not None:
             active = self.override
@@ -786,24 +785,24 @@ class _Run:
                 return
             self.override = None if active.then is None else active.then(self.t)
 
-    def _clear_first(self) -> None:
-        """A robot pinned against what it knows (:meth:`_pinned`) whose override is about to
-        drive it (:data:`CLEAR_BEFORE`) first gets clear (:class:`GetClear`, once until it
-        makes progress again), then goes on with that override for the time it had left."""
-        active = self.override
-        if (active is None or active.kind not in CLEAR_BEFORE or self.cleared
+    def _clear_first(self, override: Override | None) -> Override | None:
+        """The recovery ``override`` about to start, or, for a robot pinned against what it
+        knows (:meth:`_pinned`) that it would drive (:data:`CLEAR_BEFORE`), a move clear
+        first (:class:`GetClear`, once until the robot makes progress again) that then goes
+        on with ``override`` for the time it had."""
+        if (override is None or override.kind not in CLEAR_BEFORE or self.cleared
                 or not self.nav.get_clear or not self._pinned()):
-            return
+            return override
         clearing = GetClear().start(self)
         if clearing is None:
-            return
+            return override
         self.cleared = True
-        left = active.until - self.t
-        self.override = replace(clearing, then=lambda t: replace(active, until=t + left))
+        left = override.until - self.t
         self.rec.recoveries += 1
         self.rec.event(self.t, "recovery",
                        f"get_clear (pinned {self._known_clearance():.3f} m from a known "
-                       f"obstacle before {active.kind})")
+                       f"obstacle before {override.kind})")
+        return replace(clearing, then=lambda t: replace(override, until=t + left))
 
     def _stop_ahead(self, sub: np.ndarray) -> float:
         """Path length (m) from the intermediate sub-goal ``sub`` to the final goal, where the
@@ -983,7 +982,7 @@ class _Run:
         self.rec.recoveries += 1
         self.rec.event(tn, "recovery", behaviour.name + why)
         self.t = tn  # behaviours act at the end of this step
-        self.override = behaviour.start(self)
+        self.override = self._clear_first(behaviour.start(self))
         if only_standing:  # an early start (pinned) keeps the reference, as creeping does
             self.pinned_early = True
         else:
@@ -1093,7 +1092,7 @@ class _Run:
         self.rec.event(tn, "recovery", f"{behaviour.name} (creeping: no faster than "
                                        f"{CREEP_SPEED * self.robot.limits.max_speed:g} m/s for "
                                        f"{CREEP_TIME:g} s)")
-        self.override = behaviour.start(self)
+        self.override = self._clear_first(behaviour.start(self))
 
     def _retrace_hemmed(self, kind: str) -> bool:
         """A standing robot whose turn or path-following override stopped at once, and that
@@ -1143,7 +1142,7 @@ class _Run:
         self.circling.reset()
         self.overshoot_since = None
         self.t = tn
-        self.override = FaceSubgoal().start(self)
+        self.override = self._clear_first(FaceSubgoal().start(self))
         if self.override is not None:
             self.rec.recoveries += 1
             self.rec.event(tn, "recovery", f"face_subgoal ({why})")
