@@ -888,17 +888,17 @@ class GetClear(AtDefaults):
     increases its clearance.
 
     A robot that braked against an obstacle, or crept up to one, stands within a few cm of it.
-    Every recovery that drives (``follow_path``, ``rotate``, ``back_up``, a turn to the sub-
-    goal) is checked to keep clear of what the robot knows, braking included, so from there a
-    path that leads round the obstacle, an arc that swings the footprint towards it or a reverse
-    into the obstacle behind stops at its first steps, and the ladder runs out where the robot
-    stands. Moving clear first gives those behaviours room. The move is searched, not guessed:
-    for ``headings`` headings round the robot reachable by a turn in place that never comes
-    closer to an obstacle than now (every turn, for a disc), a straight move of ``distance`` m
-    forwards, and backwards where the robot can reverse, that never comes closer either; the one
-    whose end is clearest wins, clearance counted up to ``clearance`` m, and among those that
-    reach that much the one that moves most towards the sub-goal (then the smaller turn, then
-    forwards). None when no move gains 1 cm.
+    Every recovery that drives (``follow_path``, ``rotate``, ``back_up``, a turn to the
+    sub-goal) is checked to keep clear of what the robot knows, braking included, so from there
+    a path that leads round the obstacle, an arc that swings the footprint towards it or a
+    reverse into the obstacle behind stops at its first steps, and the ladder runs out where the
+    robot stands. Moving clear first gives those behaviours room. The move is searched, not
+    guessed: for ``headings`` headings round the robot reachable by a turn in place that never
+    comes closer to an obstacle than now (every turn, for a disc), a straight move of
+    ``distance`` m forwards, and backwards where the robot can reverse, that never comes closer
+    either; the one whose end is clearest wins, clearance counted up to ``clearance`` m, and
+    among those that reach that much the one that moves most towards the sub-goal (then the
+    smaller turn, then forwards). None when no move gains 1 cm.
     """
 
     distance: float = 0.3
