@@ -520,7 +520,7 @@ def test_ctrl_c_stops_a_pooled_sweep_at_once_and_resume_finishes_it(tmp_path: Pa
     env = {**os.environ, "PYTHONPATH": str(src)}
     out = tmp_path / "sw"
     cmd = [sys.executable, "-m", "groundnav", "sweep", "dwa-field", "--param",
-           "robot.max_speed", "--values", "0.6:1.4:12", "--workers", "2", "--out", str(out),
+           "robot.max_speed", "--values", "0.6:1.4:6", "--workers", "2", "--out", str(out),
            "--json"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
                             start_new_session=True, text=True)
@@ -544,12 +544,12 @@ def test_ctrl_c_stops_a_pooled_sweep_at_once_and_resume_finishes_it(tmp_path: Pa
     assert stopped_after < 5.0, stopped_after
     lines = stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith("interrupted: "), stderr
-    assert "of 12 runs kept" in lines[0]
+    assert "of 6 runs kept" in lines[0]
     kept = _rows(out / "results.csv")
-    assert 1 <= len(kept) < 12 and all(r["outcome"] != "error" for r in kept)
-    res = run_sweep("dwa-field", ["robot.max_speed"], [parse_values("0.6:1.4:12")], out,
+    assert 1 <= len(kept) < 6 and all(r["outcome"] != "error" for r in kept)
+    res = run_sweep("dwa-field", ["robot.max_speed"], [parse_values("0.6:1.4:6")], out,
                     workers=1, resume=True, run_fn=FAKE, figures=False)
-    assert res.completed and res.skipped == len(kept) and len(res.rows) == 12
+    assert res.completed and res.skipped == len(kept) and len(res.rows) == 6
 
 
 def test_drive_stops_a_pool_without_waiting_for_running_tasks() -> None:
