@@ -522,8 +522,15 @@ def test_ctrl_c_stops_a_pooled_sweep_at_once_and_resume_finishes_it(tmp_path: Pa
     cmd = [sys.executable, "-m", "groundnav", "sweep", "dwa-field", "--param",
            "robot.max_speed", "--values", "0.6:1.4:6", "--workers", "2", "--out", str(out),
            "--json"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
-                            start_new_session=True, text=True)
+    # a shell's background job (nohup ... &) ignores SIGINT, and an ignored signal stays
+    # ignored across exec, so the sweep would never see the Ctrl-C: start it with the default
+    # disposition (a Python handler is reset to the default on exec)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+                                start_new_session=True, text=True)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     try:
         results = out / "results.csv"
         deadline = time.monotonic() + 120
