@@ -216,7 +216,7 @@ def test_soak_rectangle_pinned_at_a_wall_retraces_and_reaches_the_goal(soak) -> 
     from groundnav.registry import DEFAULT_RECOVERIES
 
     data, truth, fp = soak.make_episode(0, 9961)
-    data["navigation"]["get_clear"] = False  # which also frees it (tests/test_get_clear.py)
+    data["navigation"]["get_clear"] = False  # get_clear alone frees it too (README soak row)
     outcomes = {}
     for ladder in (list(DEFAULT_RECOVERIES), [*DEFAULT_RECOVERIES[:-1], "retrace", "skip_subgoal"]):
         data["navigation"]["recovery_behaviours"] = ladder

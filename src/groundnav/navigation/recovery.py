@@ -575,6 +575,13 @@ class FaceSubgoal(AtDefaults):
                         steer=self.steer)
 
 
+def turn_in_place(angle: float, lim: Any) -> Twist:
+    """The in-place turn towards ``angle`` rad (counter-clockwise positive): max_yaw_rate, capped
+    by sqrt(2 max_delta_yaw_rate |angle|), the rate from which the turn can still stop there."""
+    rate = min(lim.max_yaw_rate, math.sqrt(2.0 * lim.max_delta_yaw_rate * abs(angle)))
+    return Twist(0.0, math.copysign(rate, angle))
+
+
 @dataclass(frozen=True)
 class FollowPath(AtDefaults):
     """Drive along the global path with a pure-pursuit tracker for ``distance`` m, slowly,
@@ -651,8 +658,7 @@ class FollowPath(AtDefaults):
         alpha = math.atan2(side, ahead)
         lim = ctx.robot.limits
         if abs(alpha) > self.turn_in_place:
-            rate = min(lim.max_yaw_rate, math.sqrt(2.0 * lim.max_delta_yaw_rate * abs(alpha)))
-            return Twist(0.0, math.copysign(rate, alpha))
+            return turn_in_place(alpha, lim)
         v = self._speed(lim)
         curvature = 2.0 * side / max(dx * dx + dy * dy, 1e-12)
         if abs(v * curvature) > lim.max_yaw_rate:
@@ -960,9 +966,7 @@ class GetClear(AtDefaults):
             if not began:
                 bearing = float(wrap_angle(heading - c.pose.yaw))
                 if abs(bearing) > FACING:
-                    rate = min(lim.max_yaw_rate,
-                               math.sqrt(2.0 * lim.max_delta_yaw_rate * abs(bearing)))
-                    return Twist(0.0, math.copysign(rate, bearing))
+                    return turn_in_place(bearing, lim)
                 began.append((c.pose.x, c.pose.y))
             if math.hypot(c.pose.x - began[0][0], c.pose.y - began[0][1]) >= self.distance:
                 return None
