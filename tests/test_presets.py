@@ -63,8 +63,10 @@ def test_ros_preset_critics_gains():
                     inflation_clearance=0.8)
     p = ros(cfg)
     assert summary(p) == [("occdist", 0.02), ("oscillation", 1.0), ("path_distance", 10.0),
-                          ("goal_distance", 5.0), ("alignment", 10.0), ("goal_front", 5.0)]
-    occ, osc, _, goal, align, front = p.critics
+                          ("goal_distance", 5.0), ("alignment", 10.0), ("goal_front", 5.0),
+                          ("min_vel_x", 1.0)]
+    occ, osc, _, goal, align, front, min_vel = p.critics
+    assert min_vel.min_vel == 0.0  # a circle, min_vel_x unset: no backing
     assert (occ.cost_scaling_factor, occ.inflation_clearance) == (5.0, 0.8)
     # the local goal lies as far along the path as the fastest rollout reaches: 1 m/s x 3 s
     assert goal.lookahead == front.lookahead == 3.0

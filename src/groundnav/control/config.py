@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from groundnav.errors import ConfigError
-from groundnav.geometry import require_positive
+from groundnav.geometry import require_finite, require_positive
 from groundnav.limits import (
     MAX_ACCEL,
     MAX_DISTANCE,
@@ -57,6 +57,7 @@ UPPER: dict[str, tuple[float, str]] = {
     "oscillation_reset_angle": (2.0 * math.pi, " rad"),
     "cost_scaling_factor": (MAX_GAIN, " 1/m"), "inflation_clearance": _M,
     "prediction_horizon": (60.0, " s"), "prediction_inflation_rate": (MAX_SPEED, " m/s"),
+    "min_vel_x": (MAX_SPEED, " m/s"),
 }
 
 
@@ -240,6 +241,14 @@ class RosGains:
         Exponential decay k of the inflation cost ``252 exp(-k c)`` (1/m).
     inflation_clearance : float
         Clearance beyond which the obstacle cost is 0 (m).
+    min_vel_x : float or None
+        Least speed the planner commands (m/s; dwa_local_planner's ``min_vel_x``, default 0:
+        no backward motion) while a sample at or above it keeps clear; below it only when
+        none does (:class:`~groundnav.control.critics.MinVelocityCritic`). The robot's
+        ``min_speed`` still bounds the window. None (the default): 0 for a circle, which
+        turns in place to any heading without sweeping anything new, so it never needs to
+        back to turn round; no bound for a rectangle, which may have to back out of a place
+        it cannot turn in.
     """
 
     path_distance_bias: float = 32.0
@@ -250,8 +259,12 @@ class RosGains:
     oscillation_reset_angle: float = 0.2
     cost_scaling_factor: float = 10.0
     inflation_clearance: float = 0.55
+    min_vel_x: float | None = None
 
     def __post_init__(self) -> None:
+        if self.min_vel_x is not None:
+            object.__setattr__(self, "min_vel_x", _at_most(
+                "min_vel_x", require_finite("min_vel_x", self.min_vel_x)))
         _validate(self, ("cost_scaling_factor",),
                   ("path_distance_bias", "goal_distance_bias", "occdist_scale",
                    "forward_point_distance", "oscillation_reset_dist", "oscillation_reset_angle",

@@ -725,6 +725,65 @@ class OccDistCritic(BaseCritic):
 
 
 @dataclass
+class MinVelocityCritic(BaseCritic):
+    """ROS ``min_vel_x``: rejects samples slower than ``min_vel`` (default 0: backward ones)
+    while one at or above it keeps clear of obstacles (clearance above ``safety_margin``).
+
+    dwa_local_planner samples no speed below ``min_vel_x`` (default 0), so its robot reverses
+    only in a recovery behaviour. A robot that may reverse (``min_speed`` < 0) otherwise backs
+    along its path whenever the path and goal terms score that as well as turning round: the
+    window holds both, and the ROS critics do not tell forwards from backwards. Two cases
+    keep a motion possible where ROS's planner would fail: when no sample at or above
+    ``min_vel`` keeps clear (facing a wall, say), every sample is allowed; when the window
+    holds none at all (the robot is still reversing, after a recovery), only the clear
+    samples of the highest speed are, so it stops reversing as fast as it may.
+
+    Parameters
+    ----------
+    min_vel : float
+        ``min_vel_x`` (m/s).
+    safety_margin : float
+        Clearance at or below which a sample does not keep clear (m).
+    weight : float
+        Multiplies 0 or inf (no effect on allowed samples).
+    name : str
+        Key of the score in the evaluation.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> samples = np.array([[-0.1, 0.0], [0.0, 0.5], [0.1, 0.0]])
+    >>> critic = MinVelocityCritic()
+    >>> critic.prepare(CriticContext(np.zeros(3), np.array([5.0, 0.0]), samples, np.ones(3)))
+    >>> critic.score(np.zeros((3, 1, 3))).tolist()
+    [inf, 0.0, 0.0]
+    >>> blocked = np.array([1.0, 0.0, 0.0])  # only backing keeps clear
+    >>> critic.prepare(CriticContext(np.zeros(3), np.array([5.0, 0.0]), samples, blocked))
+    >>> critic.score(np.zeros((3, 1, 3))).tolist()
+    [0.0, 0.0, 0.0]
+    """
+
+    min_vel: float = 0.0
+    safety_margin: float = 0.0
+    weight: float = 1.0
+    name: str = "min_vel_x"
+    hard: ClassVar[bool] = True
+
+    def score(self, trajectories: np.ndarray) -> np.ndarray:
+        ctx = self.context
+        v = ctx.samples[:, 0]
+        clear = np.asarray(ctx.min_clearance) > self.safety_margin
+        fast = v >= self.min_vel - 1e-12
+        if fast.any():
+            allowed = fast if (fast & clear).any() else np.ones(len(v), dtype=bool)
+        elif clear.any():
+            allowed = v >= v[clear].max() - 1e-12
+        else:
+            allowed = np.ones(len(v), dtype=bool)
+        return np.where(allowed, 0.0, np.inf)
+
+
+@dataclass
 class OscillationState:
     """ROS-style oscillation flags: once the robot reverses a direction it may not switch back
     until it has moved ``reset_dist`` m or turned ``reset_angle`` rad from where it reversed."""

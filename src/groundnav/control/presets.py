@@ -20,7 +20,8 @@ Users add objectives with :func:`register_objective`.
     ROS ``dwa_local_planner`` (wiki.ros.org/dwa_local_planner): occdist_scale * obstacle cost,
     oscillation suppression (hard, relaxable), path_distance_bias * path distance,
     goal_distance_bias * goal distance, and the forward-point alignment and goal-front terms
-    (weighted by the path and goal biases).
+    (weighted by the path and goal biases); no sample below ``min_vel_x`` (default for a
+    circle 0: no backward motion) while a faster one keeps clear.
 
 Examples
 --------
@@ -47,6 +48,7 @@ from groundnav.control.critics import (
     FoxVelocityCritic,
     GoalDistanceCritic,
     GoalFrontCritic,
+    MinVelocityCritic,
     ObstacleCritic,
     OccDistCritic,
     OscillationCritic,
@@ -141,7 +143,8 @@ def fox1997(config: DWAConfig) -> Preset:
 
 
 def ros(config: DWAConfig) -> Preset:
-    """ROS dwa_local_planner: obstacle, oscillation, path, goal, alignment, goal-front.
+    """ROS dwa_local_planner: obstacle, oscillation, path, goal, alignment, goal-front,
+    min_vel_x.
 
     Parameters
     ----------
@@ -154,13 +157,17 @@ def ros(config: DWAConfig) -> Preset:
         ``occdist`` (occdist_scale), ``oscillation`` (hard, relaxable), ``path_distance`` and
         ``alignment`` (path_distance_bias), ``goal_distance`` and ``goal_front``
         (goal_distance_bias, measured to the local goal max_speed * predict_time m along the
-        path).
+        path), ``min_vel_x`` (hard: :class:`~groundnav.control.critics.MinVelocityCritic`;
+        by default for a circle only, see :class:`~groundnav.control.config.RosGains`).
     """
     g, w = config.ros, config.window
     fpd = g.forward_point_distance
     # the local goal: as far along the path as the fastest rollout reaches (ROS: the end of
     # the plan cropped to the local costmap), never a sub-goal the horizon overshoots
     reach = config.robot_model.limits.max_speed * w.predict_time
+    min_vel = g.min_vel_x
+    if min_vel is None and config.robot_model.shape == "circle":
+        min_vel = 0.0
     return Preset((
         OccDistCritic(g.occdist_scale, g.cost_scaling_factor, g.inflation_clearance,
                       w.safety_margin),
@@ -169,6 +176,7 @@ def ros(config: DWAConfig) -> Preset:
         GoalDistanceCritic(g.goal_distance_bias, reach),
         AlignmentCritic(g.path_distance_bias, fpd),
         GoalFrontCritic(g.goal_distance_bias, fpd, reach),
+        *([MinVelocityCritic(min_vel, w.safety_margin)] if min_vel is not None else []),
     ))
 
 
