@@ -38,8 +38,8 @@ CLASSIC = {
     "brake_decel": None, "brake_yaw_decel": None, "path_distance_bias": 32.0,
     "goal_distance_bias": 24.0, "occdist_scale": 0.01, "forward_point_distance": 0.325,
     "oscillation_reset_dist": 0.05, "oscillation_reset_angle": 0.2, "cost_scaling_factor": 10.0,
-    "inflation_clearance": 0.55, "objective": "pythonrobotics", "prediction": True,
-    "prediction_horizon": 3.0, "prediction_inflation_rate": 0.1,
+    "inflation_clearance": 0.55, "min_vel_x": None, "objective": "pythonrobotics",
+    "prediction": True, "prediction_horizon": 3.0, "prediction_inflation_rate": 0.1,
 }
 
 
