@@ -35,3 +35,23 @@ def soak(request):
     import soak
 
     return soak
+
+
+@pytest.fixture(scope="module")
+def soak_run(soak):
+    """``run(index, edit=None)``: seed-0 soak episode ``index``, its scenario dict changed by
+    ``edit(data)`` first, checked for contact by the soak's own geometry (written apart from
+    groundnav's); the trace."""
+    import groundnav as gn
+    from groundnav.scenarios.scenario import validate_dict
+
+    def run(index: int, edit=None):
+        data, truth, fp = soak.make_episode(0, index)
+        if edit is not None:
+            edit(data)
+        trace = gn.run(validate_dict(data, source="soak"))
+        checked = soak.step_clearances(trace.poses, truth, data["map"]["obstacle_radius"], fp)
+        assert (checked > -1e-9).all()  # no silent contact
+        return trace
+
+    return run

@@ -101,29 +101,21 @@ def test_the_override_turns_to_the_heading_then_drives_the_distance_and_ends() -
     assert override.steer(ctx) is None  # 0.3 m driven: done
 
 
-def _soak_run(soak, index: int, get_clear: bool):
-    import groundnav as gn
-    from groundnav.scenarios.scenario import validate_dict
-
-    data, truth, fp = soak.make_episode(0, index)
-    data["navigation"]["get_clear"] = get_clear
-    trace = gn.run(validate_dict(data, source="soak"))
-    checked = soak.step_clearances(trace.poses, truth, data["map"]["obstacle_radius"], fp)
-    assert (checked > -1e-9).all()  # no silent contact, by the soak's own geometry
-    return trace
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("index", [1567, 4083])
-def test_soak_robots_pinned_where_a_path_exists_get_clear_and_reach_the_goal(soak, index) -> None:
+def test_soak_robots_pinned_where_a_path_exists_get_clear_and_reach_the_goal(soak_run,
+                                                                             index) -> None:
     # 1567: a ros circle (A*) creeps up a wall to its end and stands there 1-2 cm off it;
     # 4083: a rectangle (fox1997, then ros; Dijkstra) brakes into a wall it sensed late and
     # is pinned in the corner it makes with a known one. Without get_clear every recovery
     # stops at its first step ("would hit a known obstacle") and both time out, although the
     # soak's independent check finds a path with 0.2 m spare; with it both reach the goal.
-    stuck = _soak_run(soak, index, get_clear=False)
+    def get_clear(on: bool):
+        return lambda data: data["navigation"].update(get_clear=on)
+
+    stuck = soak_run(index, get_clear(False))
     assert stuck.outcome.value == "timeout"
-    freed = _soak_run(soak, index, get_clear=True)
+    freed = soak_run(index, get_clear(True))
     assert freed.outcome.value == "reached", freed.reason
     assert any(e.kind == "recovery" and e.message.startswith("get_clear")
                for e in freed.events)

@@ -94,22 +94,14 @@ def test_min_vel_x_is_range_checked(value: float) -> None:
 
 
 @pytest.mark.slow
-def test_soak_circle_that_backed_into_a_corner_reaches_the_goal(soak) -> None:
+def test_soak_circle_that_backed_into_a_corner_reaches_the_goal(soak_run) -> None:
     # seed-0 episode 9870: a ros circle without a global planner backed at min_speed into a
     # wall corner and timed out; the soak's independent check finds a path with 0.2 m spare
-    import groundnav as gn
-    from groundnav.scenarios.scenario import validate_dict
     from groundnav.sim.trace import Outcome
 
-    def run(min_vel_x):
-        data, truth, fp = soak.make_episode(0, 9870)
-        if min_vel_x is not None:
-            data["local_planner"].setdefault("params", {})["min_vel_x"] = min_vel_x
-        trace = gn.run(validate_dict(data, source="soak"))
-        checked = soak.step_clearances(trace.poses, truth, data["map"]["obstacle_radius"], fp)
-        assert (checked > -1e-9).all()  # no silent contact, by the soak's own geometry
-        return trace
+    def unbounded(data):  # no bound: the robot's min_speed alone
+        data["local_planner"].setdefault("params", {})["min_vel_x"] = -100.0
 
-    assert run(-100.0).outcome == Outcome.TIMEOUT  # no bound: the robot's min_speed alone
-    forward = run(None)
+    assert soak_run(9870, unbounded).outcome == Outcome.TIMEOUT
+    forward = soak_run(9870)
     assert forward.outcome == Outcome.REACHED, forward.reason

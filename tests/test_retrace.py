@@ -206,7 +206,7 @@ def test_retrace_is_a_registered_behaviour_a_scenario_can_name() -> None:
 
 
 @pytest.mark.slow
-def test_soak_rectangle_pinned_at_a_wall_retraces_and_reaches_the_goal(soak) -> None:
+def test_soak_rectangle_pinned_at_a_wall_retraces_and_reaches_the_goal(soak_run) -> None:
     # 9961: a rectangle (fox1997 until it falls back to ros; Dijkstra's path) stops against
     # a wall it cannot turn at; it times out with the default ladder although the soak's
     # independent check finds a path with 0.2 m spare; with retrace after back_up it backs
@@ -215,15 +215,11 @@ def test_soak_rectangle_pinned_at_a_wall_retraces_and_reaches_the_goal(soak) -> 
     # the centre onto the goal: it no longer creeps into the wall.)
     from groundnav.registry import DEFAULT_RECOVERIES
 
-    data, truth, fp = soak.make_episode(0, 9961)
-    data["navigation"]["get_clear"] = False  # get_clear alone frees it too (README soak row)
     outcomes = {}
     for ladder in (list(DEFAULT_RECOVERIES), [*DEFAULT_RECOVERIES[:-1], "retrace", "skip_subgoal"]):
-        data["navigation"]["recovery_behaviours"] = ladder
-        trace = gn.run(validate_dict(data, source="soak"))
-        checked = soak.step_clearances(trace.poses, truth, data["map"]["obstacle_radius"], fp)
-        assert (checked > -1e-9).all()  # no silent contact, by the soak's own geometry
-        outcomes["retrace" in ladder] = trace
+        # get_clear off: get_clear alone frees it too (README soak row)
+        outcomes["retrace" in ladder] = soak_run(9961, lambda data, ladder=ladder: data[
+            "navigation"].update(get_clear=False, recovery_behaviours=ladder))
     assert outcomes[False].outcome.value == "timeout"
     assert outcomes[True].outcome.value == "reached", outcomes[True].reason
     assert any(e.kind == "recovery" and e.message.startswith("retrace")
