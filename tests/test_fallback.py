@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 import groundnav as gn
@@ -70,6 +71,39 @@ def test_fall_back_swaps_a_dwa_objective_once_and_records_it() -> None:
     assert run.controller is again and run.rec.recoveries == 1
 
 
+def test_fall_back_plans_again_from_where_the_robot_stops_braking() -> None:
+    # subgoal-12x12 under way: after the switch the path starts at the robot, goes straight
+    # ahead to where braking at max_accel stops it (v^2 / 2a along the heading), and ends at
+    # the goal
+    stepper = Navigator(get_scenario("subgoal-12x12").with_overrides(
+        {"local_planner.fallback_objective": "ros"})).stepper()
+    assert stepper.begin() is None
+    for _ in range(30):
+        assert stepper.advance() is None
+    run = stepper._run
+    old, (x, y), yaw, v = run.path, run.xy, run.pose.yaw, run.twist.v
+    assert v > 0.1
+    run._fall_back(run.t + run.dt, "crept")
+    assert run.path is not old
+    stop = v * v / (2.0 * run.robot.limits.max_accel)
+    np.testing.assert_allclose(run.path.points[0], (x, y))
+    np.testing.assert_allclose(run.path.points[1],
+                               (x + stop * math.cos(yaw), y + stop * math.sin(yaw)))
+    assert math.dist(run.path.points[-1], run.sc.goal) <= run.grid.resolution
+    assert [e.message.split(":")[0] for e in run.rec.trace.events if e.kind == "replan"
+            ][-1] == "fallback"
+
+
+def test_fall_back_without_a_global_path_plans_nothing() -> None:
+    data = get_scenario("subgoal-12x12").model_dump(mode="json")
+    data["local_planner"]["fallback_objective"] = "ros"
+    data["global_planner"]["type"] = "none"
+    run = Navigator(validate_dict(data, source="t")).stepper()._run
+    run._fall_back(1.0, "crept")
+    assert run.controller.config.objective == "ros"
+    assert run.path is None and not [e for e in run.rec.trace.events if e.kind == "replan"]
+
+
 @pytest.mark.parametrize("objective, fallback", [("ros", "ros"), ("fox1997", None)])
 def test_fall_back_keeps_the_objective_when_there_is_nothing_to_switch_to(
         objective: str, fallback: str | None) -> None:
@@ -128,6 +162,18 @@ def test_soak_episodes_that_flew_off_or_crept_reach_the_goal_with_the_fallback(
     # the goal); 4631: fox1997, no global planner; 7769: pythonrobotics, astar (flew off
     # 25-50 m on a 5-10 m task). Each timed out before the fallback although the soak's
     # independent check finds a path with 0.2 m spare clearance.
+    record, _ = soak.run_episode(0, episode)
+    assert record["path_exists"]
+    assert record["outcome"] == "reached", record["reason"]
+    assert record["silent_collisions"] == 0 and record["goal_left_m"] <= 0.5
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("episode", [5530, 9393])
+def test_soak_episodes_that_fell_back_far_off_their_path_reach_the_goal(soak, episode: int) -> None:
+    # pythonrobotics runs (Dijkstra, circles) that orbited metres off their paths before the
+    # fallback; steered back to the old path, which then started behind them, across what
+    # they had flown round (5530: a wall it had not seen), each timed out
     record, _ = soak.run_episode(0, episode)
     assert record["path_exists"]
     assert record["outcome"] == "reached", record["reason"]

@@ -1041,6 +1041,11 @@ class _Run:
         that balance. ROS dwa_local_planner's critics score distance to the path and progress
         along it, so the same window follows the path through the gap. The switch is for
         good: handing back would return to the balance that failed.
+
+        A robot that lost its way is mostly far off its path, with that path starting
+        behind it: the new objective gets a path planned again from where the robot stops
+        if it brakes (:meth:`_replan_once`, as for a blocked path), so that it is not drawn
+        back to the old one across the obstacles it flew off round.
         """
         name = self._fallback_name()
         if name is None:
@@ -1049,6 +1054,11 @@ class _Run:
         self.controller = DWAPlanner(config=replace(self.controller.config, objective=name))
         self.rec.recoveries += 1
         self.rec.event(tn, "recovery", f"fallback_objective {name} (the {old} objective {why})")
+        if self.path is not None:
+            self.t = tn
+            new = self._replan("fallback", self._braking_point())
+            if new is not None:
+                self._adopt(new, self.k + 1)
 
     def _dwa_alone_planner(self) -> Any | None:
         return self._ladder_behaviour("plan_on_sensed")
