@@ -41,7 +41,7 @@ def soak(request):
 def soak_run(soak):
     """``run(index, edit=None)``: seed-0 soak episode ``index``, its scenario dict changed by
     ``edit(data)`` first, checked for contact by the soak's own geometry (written apart from
-    groundnav's); the trace."""
+    groundnav's; only the last step of a reported collision may touch); the trace."""
     import groundnav as gn
     from groundnav.scenarios.scenario import validate_dict
 
@@ -51,6 +51,8 @@ def soak_run(soak):
             edit(data)
         trace = gn.run(validate_dict(data, source="soak"))
         checked = soak.step_clearances(trace.poses, truth, data["map"]["obstacle_radius"], fp)
+        if trace.outcome.value == "collision":  # reported: its last step is the contact
+            checked = checked[:-1]
         assert (checked > -1e-9).all()  # no silent contact
         return trace
 

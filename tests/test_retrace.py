@@ -217,9 +217,11 @@ def test_soak_rectangle_pinned_at_a_wall_retraces_and_reaches_the_goal(soak_run)
 
     outcomes = {}
     for ladder in (list(DEFAULT_RECOVERIES), [*DEFAULT_RECOVERIES[:-1], "retrace", "skip_subgoal"]):
-        # get_clear off: get_clear alone frees it too (README soak row)
+        # get_clear off: get_clear alone frees it too (README soak row); and at the robot's
+        # own top speed, as when pinned (the sensor speed limit changes the run before that)
         outcomes["retrace" in ladder] = soak_run(9961, lambda data, ladder=ladder: data[
-            "navigation"].update(get_clear=False, recovery_behaviours=ladder))
+            "navigation"].update(get_clear=False, recovery_behaviours=ladder,
+                                 sensor_speed_limit=False))
     assert outcomes[False].outcome.value == "timeout"
     assert outcomes[True].outcome.value == "reached", outcomes[True].reason
     assert any(e.kind == "recovery" and e.message.startswith("retrace")

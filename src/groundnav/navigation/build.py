@@ -11,12 +11,14 @@ object satisfying :class:`~groundnav.planning.GlobalPlanner` or
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from groundnav.control import LocalPlanner, make_controller
+from groundnav.errors import ConfigError
 from groundnav.grid import OccupancyGrid
 from groundnav.navigation.recovery import default_behaviours
 from groundnav.planning import GlobalPlanner, make_planner
@@ -71,6 +73,9 @@ class Parts:
         navigator hands its path to the controller only (sub-goals stay the final goal).
     movers : Movers or None
         The moving discs (``moving_obstacles``), also in ``world``; None when there are none.
+    speed_limit : float or None
+        The top speed (m/s, either way) :func:`sensor_speed_limit` set for the robot, the
+        controller and the recoveries; None when the robot's own limits were kept.
     """
 
     robot: RobotModel
@@ -89,6 +94,7 @@ class Parts:
     safety_margin: float
     path_for_controller: bool = False
     movers: Movers | None = None
+    speed_limit: float | None = None
 
 
 def map_bounds(scenario: Scenario, pts: np.ndarray, margin: float) -> tuple[float, ...]:
@@ -189,6 +195,42 @@ def controller_path_planner(scenario: Scenario) -> PreferClearance:
     return PreferClearance(base, gp.inflation_margin, cell_diagonals=1.0)
 
 
+def sensor_speed_limit(scenario: Scenario) -> float | None:
+    """The top speed (m/s, forwards and backwards) at which the robot can stop for any obstacle
+    its sensor reveals, or None when ``navigation.sensor_speed_limit`` is off or the robot's
+    own ``max_speed`` and ``min_speed`` are within it.
+
+    An obstacle point is first sensed at up to ``sensor.range`` from the robot's centre, and,
+    sensed once per step, up to one step's travel ``v dt`` nearer; its surface is
+    ``map.obstacle_radius`` nearer still and the footprint reaches ``footprint_radius`` out.
+    That leaves ``d = range - obstacle_radius - footprint_radius`` for one step at ``v`` and
+    braking at ``robot.max_accel`` in steps of ``dt`` (at most ``v^2 / 2a - v dt / 2 +
+    a dt^2 / 8``), so ``v^2 / 2a + v dt / 2 <= d - a dt^2 / 8``. Faster than that, the robot
+    drives into what it cannot see yet (the assured-clear-distance rule of driving);
+    obstacles hidden behind others, and moving ones, are not covered.
+
+    Raises
+    ------
+    ConfigError
+        When ``d <= 0``: the sensor sees no farther than the footprint and the obstacle reach.
+    """
+    if not scenario.navigation.sensor_speed_limit:
+        return None
+    robot, reach = scenario.robot, float(scenario.sensor.range)
+    room = reach - float(scenario.map.obstacle_radius) - robot.footprint_radius
+    if room <= 0.0:
+        raise ConfigError(
+            f"sensor.range: {reach:g} m leaves no room to stop for what it reveals; it must "
+            f"exceed the footprint radius plus map.obstacle_radius "
+            f"({reach - room:g} m), or set navigation.sensor_speed_limit false")
+    a, dt = float(robot.max_accel), float(scenario.local_planner.dt)
+    room -= a * dt * dt / 8.0
+    limit = math.sqrt((0.5 * a * dt) ** 2 + 2.0 * a * room) - 0.5 * a * dt
+    if robot.max_speed <= limit and -robot.min_speed <= limit:
+        return None
+    return limit
+
+
 def build(
     scenario: Scenario,
     *,
@@ -225,6 +267,12 @@ def build(
     >>> parts.global_planner, parts.dt, parts.inflation_radius
     (Dijkstra(connectivity=8, corner_cutting=False, robot_radius=0.5), 0.1, 0.5)
     """
+    limit = sensor_speed_limit(scenario)
+    if limit is not None:
+        top = min(scenario.robot.max_speed, limit)
+        scenario = scenario.with_overrides({
+            "robot.max_speed": top,
+            "robot.min_speed": min(max(scenario.robot.min_speed, -limit), top)})
     lp = local_planner if local_planner is not None else make_controller(
         scenario.local_planner.type, scenario)
     gp = global_planner
@@ -263,4 +311,5 @@ def build(
         safety_margin=_safety_margin(lp),
         path_for_controller=for_controller,
         movers=movers,
+        speed_limit=limit,
     )

@@ -424,6 +424,15 @@ class _Run:
         """Check the start pose, plan the first global path."""
         self.mgr = None
         world = self.parts.world
+        if self.parts.speed_limit is not None:
+            r, lim = self.sc.robot, self.robot.limits
+            changed = [f"{name} {old:g} -> {new:.3g} m/s" for name, old, new in (
+                ("max_speed", r.max_speed, lim.max_speed),
+                ("min_speed", r.min_speed, lim.min_speed)) if new != old]
+            self.rec.event(0.0, "speed_limit",
+                           f"{', '.join(changed)}: braking at {r.max_accel:g} m/s^2 stops the "
+                           f"robot before what its {self.sc.sensor.range:g} m sensor reveals "
+                           "(navigation.sensor_speed_limit)")
         c0 = min(float(world.clearance(self.pose.as_array()[None], self.robot)[0]),
                  world.moving_pose_clearance(self.pose, self.robot, 0.0))
         if c0 <= 0.0:

@@ -341,6 +341,10 @@ class NavigationSpec(BaseModel):
     lookahead that the robot sees in a straight line through the inflated map.
     ``get_clear``: a robot pinned against an obstacle first moves clear before a recovery
     drives it (``GetClear``; with ``recovery`` on).
+    ``sensor_speed_limit``: the robot drives no faster, either way, than lets it stop for an
+    obstacle its sensor first sees at ``sensor.range``
+    (:func:`~groundnav.navigation.build.sensor_speed_limit`); the classic scenarios keep
+    their robots' own limits.
     """
 
     model_config = _STRICT
@@ -362,6 +366,7 @@ class NavigationSpec(BaseModel):
     recovery: bool = True
     recovery_behaviours: tuple[str, ...] = DEFAULT_RECOVERIES
     get_clear: bool = True
+    sensor_speed_limit: bool = True
 
     @field_validator("recovery_behaviours")
     @classmethod
