@@ -155,26 +155,18 @@ def test_no_fallback_with_recovery_off() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("episode", [837, 3507, 4631, 7769])
+@pytest.mark.parametrize("episode", [837, 3507, 4631, 7769, 5530, 9393])
 def test_soak_episodes_that_flew_off_or_crept_reach_the_goal_with_the_fallback(
         soak, episode: int) -> None:
     # 837: rectangle, astar, fox1997 (crept at a gap); 3507: pythonrobotics, astar (orbited
     # the goal); 4631: fox1997, no global planner; 7769: pythonrobotics, astar (flew off
     # 25-50 m on a 5-10 m task). Each timed out before the fallback although the soak's
-    # independent check finds a path with 0.2 m spare clearance.
+    # independent check finds a path with 0.2 m spare clearance. 5530 and 9393 (Dijkstra,
+    # circles, pythonrobotics) orbited metres off their paths before the fallback; steered
+    # back to the old path, which then started behind them, across what they had flown round
+    # (5530: a wall it had not seen), each timed out until the switch planned again.
     record, _ = soak.run_episode(0, episode)
     assert record["path_exists"]
     assert record["outcome"] == "reached", record["reason"]
     assert record["silent_collisions"] == 0 and record["goal_left_m"] <= 0.5
 
-
-@pytest.mark.slow
-@pytest.mark.parametrize("episode", [5530, 9393])
-def test_soak_episodes_that_fell_back_far_off_their_path_reach_the_goal(soak, episode: int) -> None:
-    # pythonrobotics runs (Dijkstra, circles) that orbited metres off their paths before the
-    # fallback; steered back to the old path, which then started behind them, across what
-    # they had flown round (5530: a wall it had not seen), each timed out
-    record, _ = soak.run_episode(0, episode)
-    assert record["path_exists"]
-    assert record["outcome"] == "reached", record["reason"]
-    assert record["silent_collisions"] == 0 and record["goal_left_m"] <= 0.5

@@ -91,14 +91,17 @@ def test_classic_scenarios_keep_their_robots_limits(name: str) -> None:
     assert build(sc).robot.limits.max_speed == sc.robot.max_speed
 
 
-def test_a_sensor_that_sees_no_farther_than_the_footprint_is_refused() -> None:
-    sc = _limited(**{"sensor.range": 0.6, "map.obstacle_radius": 0.1})
-    one_line = (r"^sensor.range: 0.6 m leaves no room to stop for what it reveals; it must exceed "
-                r"the footprint radius plus map.obstacle_radius \(0.6 m\), or set "
+def test_a_sensor_that_sees_no_farther_than_the_footprint_is_refused_as_it_loads() -> None:
+    # subgoal-12x12's robot: radius 0.5 m; with 0.1 m discs the sensor must see past 0.6 m
+    too_short = {"sensor.range": 0.6, "map.obstacle_radius": 0.1}
+    one_line = (r"^overrides: invalid scenario: scenario: sensor.range must exceed footprint "
+                r"radius \+ map.obstacle_radius \(0.6 m\), got 0.6; or set "
                 r"navigation.sensor_speed_limit false$")
     with pytest.raises(ConfigError, match=one_line):
-        build(sc)
-    assert build(sc.with_overrides({"navigation.sensor_speed_limit": False})).speed_limit is None
+        _limited(**too_short)
+    off = _limited(**too_short, **{"navigation.sensor_speed_limit": False})
+    assert build(off).speed_limit is None
+    assert sensor_speed_limit(_limited(**{**too_short, "sensor.range": 0.61})) > 0
 
 
 @pytest.mark.slow

@@ -18,7 +18,6 @@ from typing import Any
 import numpy as np
 
 from groundnav.control import LocalPlanner, make_controller
-from groundnav.errors import ConfigError
 from groundnav.grid import OccupancyGrid
 from groundnav.navigation.recovery import default_behaviours
 from groundnav.planning import GlobalPlanner, make_planner
@@ -207,22 +206,14 @@ def sensor_speed_limit(scenario: Scenario) -> float | None:
     braking at ``robot.max_accel`` in steps of ``dt`` (at most ``v^2 / 2a - v dt / 2 +
     a dt^2 / 8``), so ``v^2 / 2a + v dt / 2 <= d - a dt^2 / 8``. Faster than that, the robot
     drives into what it cannot see yet (the assured-clear-distance rule of driving);
-    obstacles hidden behind others, and moving ones, are not covered.
-
-    Raises
-    ------
-    ConfigError
-        When ``d <= 0``: the sensor sees no farther than the footprint and the obstacle reach.
+    obstacles hidden behind others, and moving ones, are not covered. The scenario's
+    validation refuses ``d <= 0`` when the limit is on.
     """
     if not scenario.navigation.sensor_speed_limit:
         return None
-    robot, reach = scenario.robot, float(scenario.sensor.range)
-    room = reach - float(scenario.map.obstacle_radius) - robot.footprint_radius
-    if room <= 0.0:
-        raise ConfigError(
-            f"sensor.range: {reach:g} m leaves no room to stop for what it reveals; it must "
-            f"exceed the footprint radius plus map.obstacle_radius "
-            f"({reach - room:g} m), or set navigation.sensor_speed_limit false")
+    robot = scenario.robot
+    room = float(scenario.sensor.range) - float(scenario.map.obstacle_radius) - (
+        robot.footprint_radius)
     a, dt = float(robot.max_accel), float(scenario.local_planner.dt)
     room -= a * dt * dt / 8.0
     limit = math.sqrt((0.5 * a * dt) ** 2 + 2.0 * a * room) - 0.5 * a * dt

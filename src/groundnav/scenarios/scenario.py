@@ -504,6 +504,17 @@ class Scenario(BaseModel):
         return self
 
     @model_validator(mode="after")
+    def _sensor_leaves_room_to_stop(self) -> Scenario:
+        # navigation.sensor_speed_limit: what the sensor first reveals lies beyond the footprint
+        reach = self.robot.footprint_radius + float(self.map.obstacle_radius)
+        if self.navigation.sensor_speed_limit and self.sensor.range <= reach:
+            raise ValueError(
+                f"sensor.range must exceed footprint radius + map.obstacle_radius ({reach:g} m), "
+                f"got {self.sensor.range:g}; or set navigation.sensor_speed_limit false"
+            )
+        return self
+
+    @model_validator(mode="after")
     def _dstar_plans_lengths(self) -> Scenario:
         # D* Lite repeats the graded costs of the grid planners that have them; another
         # planner's plan would be replanned on costs it does not use
