@@ -1109,7 +1109,7 @@ class _Run:
         behaviour = self._unstick()
         self.rec.recoveries += 1
         self.rec.event(tn, "recovery", f"{behaviour.name} (creeping: no faster than "
-                                       f"{CREEP_SPEED * self.robot.limits.max_speed:g} m/s for "
+                                       f"{CREEP_SPEED * self.robot.limits.max_speed:.3g} m/s for "
                                        f"{CREEP_TIME:g} s)")
         self.override = self._clear_first(behaviour.start(self))
 
