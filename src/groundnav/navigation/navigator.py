@@ -1065,9 +1065,7 @@ class _Run:
         self.rec.event(tn, "recovery", f"fallback_objective {name} (the {old} objective {why})")
         if self.path is not None:
             self.t = tn
-            new = self._replan("fallback", self._braking_point())
-            if new is not None:
-                self._adopt(new, self.k + 1)
+            self.replan("fallback", self._braking_point())
 
     def _dwa_alone_planner(self) -> Any | None:
         return self._ladder_behaviour("plan_on_sensed")
@@ -1218,10 +1216,12 @@ class _Run:
         return (np.asarray(self.rec.poses, dtype=float).reshape(-1, 3),
                 np.asarray(self.rec.twists, dtype=float).reshape(-1, 2))
 
-    def replan(self, why: str) -> bool:
+    def replan(self, why: str, ahead: tuple[float, float] | None = None) -> bool:
+        """A new global path (from ``ahead`` when given, :meth:`_replan_once`) adopted; whether
+        there was one (never without a global path)."""
         if self.path is None:
             return False
-        new = self._replan(why)
+        new = self._replan(why, ahead)
         if new is None:
             return False
         self._adopt(new, self.k + 1)
